@@ -1,0 +1,164 @@
+# patchline — one non-recursive Makefile.
+#
+#   make              core library, memory port, host tools, examples, tests
+#   make test         run the host tests
+#   make check        tests under ASan+UBSan, clang build, cross builds
+#   make cross        core for Cortex-M4 and RV32, sizes, no-float / no-libc check
+#   make bench        instruction counts (callgrind) table
+#   make demo         install what is missing, build, write teapot.png
+#   make install      PREFIX=/usr/local DESTDIR=
+
+# ---- settings ---------------------------------------------------------------
+CC       ?= cc
+BUILD    ?= build
+OPT      ?= -O2 -g
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+SAN      ?=
+WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
+            -Wmissing-prototypes -Wold-style-definition -Wundef -Wcast-align \
+            -Wcast-qual -Wwrite-strings -Wvla -Wformat=2 -Werror
+# The core and the ports also promise -Wconversion and -Wdouble-promotion;
+# tests and host tools compute references in double and are spared them.
+STRICT   := -Wconversion -Wdouble-promotion
+CPPFLAGS := -Iinclude -D_POSIX_C_SOURCE=200809L
+CFLAGS_CORE := $(WARN) $(STRICT) $(OPT) $(SAN)
+CFLAGS_HOST := $(WARN) $(OPT) $(SAN)
+PNG_CFLAGS := $(shell pkg-config --cflags libpng 2>/dev/null)
+PNG_LIBS   := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng)
+HOST_LIBS  := $(PNG_LIBS) -lm
+
+CROSS_ARM   := arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
+CROSS_RV32  := riscv64-unknown-elf-gcc -march=rv32imac -mabi=ilp32 -Os -ffreestanding -ffunction-sections -fdata-sections
+
+# ---- sources ----------------------------------------------------------------
+CORE_SRC  := $(sort $(wildcard src/*/*.c))
+MEM_SRC   := $(sort $(wildcard ports/mem/*.c))
+FILE_SRC  := $(sort $(wildcard ports/file/*.c))
+TCOM_SRC  := $(sort $(wildcard tests/common/*.c))
+TEST_SRC  := $(sort $(wildcard tests/test_*.c))
+EXAMPLES  := plrender
+
+CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
+MEM_OBJ   := $(MEM_SRC:%.c=$(BUILD)/obj/%.o)
+FILE_OBJ  := $(FILE_SRC:%.c=$(BUILD)/obj/%.o)
+TCOM_OBJ  := $(TCOM_SRC:%.c=$(BUILD)/obj/%.o)
+TESTS     := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+
+LIB       := $(BUILD)/libpatchline.a
+FILELIB   := $(BUILD)/libplfile.a
+BINS      := $(EXAMPLES:%=$(BUILD)/bin/%)
+
+.PHONY: all lib test check cross bench demo install clean
+all: $(LIB) $(FILELIB) $(BINS) $(TESTS)
+lib: $(LIB)
+
+# ---- rules ------------------------------------------------------------------
+$(BUILD)/obj/src/%.o: src/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS_CORE) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/ports/mem/%.o: ports/mem/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS_CORE) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/ports/file/%.o: ports/file/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(PNG_CFLAGS) $(CFLAGS_CORE) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests -Iports $(CFLAGS_HOST) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/examples/%.o: examples/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Iports $(CFLAGS_HOST) -MMD -MP -c $< -o $@
+
+$(LIB): $(CORE_OBJ) $(MEM_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(FILELIB): $(FILE_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+
+# examples/<prog>/*.c -> build/bin/<prog>
+define example_rule
+$(BUILD)/bin/$(1): $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/$(1)/*.c))) $(FILELIB) $(LIB)
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(SAN) $$^ $$(HOST_LIBS) -o $$@
+endef
+$(foreach e,$(EXAMPLES),$(eval $(call example_rule,$(e))))
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TCOM_OBJ) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(SAN) $^ $(HOST_LIBS) -o $@
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+
+# ---- test -------------------------------------------------------------------
+# Each test program prints "N passed, N failed"; the summary line adds them up.
+test: $(TESTS) $(BINS)
+	@pass=0; fail=0; bad=""; \
+	for t in $(TESTS); do \
+	  out=$$(PL_BIN=$(BUILD)/bin $$t 2>&1); rc=$$?; \
+	  line=$$(printf '%s\n' "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
+	  printf '%-40s %s\n' "$$(basename $$t)" "$${line:-no result line}"; \
+	  if [ $$rc -ne 0 ] || [ -z "$$line" ]; then printf '%s\n' "$$out" | grep -E 'FAIL|rror' | head -20; bad="$$bad $$t"; fi; \
+	  p=$$(echo "$$line" | sed -E 's/^([0-9]+) passed.*/\1/'); f=$$(echo "$$line" | sed -E 's/.* ([0-9]+) failed.*/\1/'); \
+	  pass=$$((pass + $${p:-0})); fail=$$((fail + $${f:-0})); \
+	  if [ -z "$$line" ] || [ $$rc -ne 0 ]; then [ $${f:-0} -eq 0 ] && fail=$$((fail + 1)); fi; \
+	done; \
+	echo "tests: $$pass passed, $$fail failed"; \
+	[ -z "$$bad" ]
+
+# ---- cross builds -----------------------------------------------------------
+CROSS_FORBID := '__aeabi_f|__aeabi_d|__aeabi_[a-z0-9]*2f|__aeabi_[a-z0-9]*2d|__(add|sub|mul|div|neg)(s|d)f3|__float|__fix|__extend|__trunc|__(eq|ne|lt|le|gt|ge|un)(s|d)f2|^malloc$$|^free$$|^calloc$$|^realloc$$|printf|^fopen$$|^puts$$'
+define cross_rule
+$(BUILD)/cross-$(1)/libpatchline.a: $(CORE_SRC) $(MEM_SRC) $(wildcard include/*.h include/patchline/*.h src/*.h)
+	@mkdir -p $(BUILD)/cross-$(1)/obj
+	@set -e; objs=""; for f in $(CORE_SRC) $(MEM_SRC); do \
+	  o=$(BUILD)/cross-$(1)/obj/$$$$(echo $$$$f | tr / _ | sed 's/\.c$$$$/.o/'); \
+	  $(2) $(CPPFLAGS) $(WARN) $(STRICT) -c $$$$f -o $$$$o; objs="$$$$objs $$$$o"; done; \
+	rm -f $$@; $(3)-ar rcs $$@ $$$$objs
+endef
+$(eval $(call cross_rule,arm,$(CROSS_ARM),arm-none-eabi))
+$(eval $(call cross_rule,rv32,$(CROSS_RV32),riscv64-unknown-elf))
+
+cross: $(BUILD)/cross-arm/libpatchline.a $(BUILD)/cross-rv32/libpatchline.a
+	@set -e; for t in arm:arm-none-eabi rv32:riscv64-unknown-elf; do \
+	  d=$${t%%:*}; p=$${t#*:}; lib=$(BUILD)/cross-$$d/libpatchline.a; \
+	  echo "== $$d ($$p) =="; $$p-size -t $$lib | tail -1 | awk '{printf "text=%s data=%s bss=%s (total)\n",$$1,$$2,$$3}'; \
+	  bad=$$($$p-nm -u $$lib | awk '{print $$2}' | grep -E $(CROSS_FORBID) | sort -u || true); \
+	  if [ -n "$$bad" ]; then echo "cross: $$d references forbidden symbols:"; echo "$$bad"; exit 1; fi; \
+	done; echo "cross: OK (no floating-point helpers, no malloc/free/printf/fopen)"
+
+# ---- check: everything CI runs ----------------------------------------------
+check:
+	$(MAKE) test BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all"
+	$(MAKE) all CC=clang BUILD=build/clang
+	$(MAKE) test CC=clang BUILD=build/clang
+	$(MAKE) cross
+
+# ---- demo, bench, install ---------------------------------------------------
+demo:
+	@sh .ci/deps.sh
+	$(MAKE) all
+	$(BUILD)/bin/plrender teapot -o teapot.png
+	@echo "wrote teapot.png"
+
+bench: all
+	sh tests/bench.sh $(BUILD)
+
+install: $(LIB) $(FILELIB) $(BUILD)/bin/plrender
+	install -d $(DESTDIR)$(PREFIX)/include/patchline $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 include/patchline.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/patchline/*.h $(DESTDIR)$(PREFIX)/include/patchline/
+	install -m 644 $(LIB) $(FILELIB) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/bin/plrender $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(shell sed -n 's/^#define PL_VERSION "\(.*\)"/\1/p' include/patchline.h)|g' \
+	  patchline.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/patchline.pc
+
+clean:
+	rm -rf build

@@ -1,0 +1,73 @@
+/* Cubic curves and bicubic patches (Coviak 1981, Appendices A-C).
+**
+** A Bezier patch is 16 control points b[i][j] (Q16.16, working space): i runs along
+** s, j along t, in the order of a .bpt file (four rows of four points; row i, column
+** j), so Q(s,t) = sum_ij B_i(s) B_j(t) b[i][j] = {FB(s)} [B] {FB(t)}^T (eq. B.2).
+** A Coons patch is the 4x4 matrix [P] of eq. B.1 per coordinate: rows Q(0,.),
+** Q(1,.), dQ/ds(0,.), dQ/ds(1,.); columns the same in t (corner points, t-tangents,
+** s-tangents, twists). The scene keeps patches in Bezier form; Coons input is
+** converted on load with pl_patch_from_coons().
+**
+** Parameters s, t are Q2.30 in [0, 1]. Derivatives are with respect to the
+** parameters, in Q16.16 working units per unit parameter.
+*/
+#ifndef PATCHLINE_PATCH_H
+#define PATCHLINE_PATCH_H
+
+#include "geom.h"
+
+typedef struct pl_patch { pl_vec3 b[4][4]; } pl_patch;  /* Bezier control points */
+typedef struct pl_coons { pl_vec3 p[4][4]; } pl_coons;  /* Coons [P] (eq. B.1) */
+
+/* --- cubic curves (Appendix A) --- */
+
+/* Bezier control points of the Hermite cubic with end points p0, p1 and end
+** tangents d0, d1 (b0 = p0, b1 = p0 + d0/3, b2 = p1 - d1/3, b3 = p1), rounded. */
+void pl_hermite_to_bezier(pl_vec3 p0, pl_vec3 p1, pl_vec3 d0, pl_vec3 d1, pl_vec3 b[4]);
+/* The inverse: end points and tangents (d0 = 3(b1 - b0), d1 = 3(b3 - b2)). */
+void pl_bezier_to_hermite(const pl_vec3 b[4], pl_vec3 *p0, pl_vec3 *p1, pl_vec3 *d0, pl_vec3 *d1);
+
+/* Value and derivatives of the Bezier cubic b at s: out[k] = d^k Q / ds^k,
+** k = 0..order (order <= 3). Rounded to nearest, saturating. */
+void pl_cubic_eval(const pl_vec3 b[4], pl_q30 s, unsigned order, pl_vec3 *out);
+
+/* Splits the cubic at s (de Casteljau): left covers [0, s], right [s, 1]. */
+void pl_cubic_split(const pl_vec3 b[4], pl_q30 s, pl_vec3 left[4], pl_vec3 right[4]);
+
+/* --- bicubic patches (Appendices B, C) --- */
+
+/* A surface point with its partial derivatives. d[i][j] = d^(i+j) Q / ds^i dt^j;
+** only entries with i + j <= order are computed (the rest are left untouched). */
+typedef struct pl_patch_point {
+	pl_vec3 d[4][4];
+} pl_patch_point;
+
+/* Evaluates the patch at (s, t) up to the given total derivative order (0..3;
+** 2 for curvature, 3 for eq. 6.2's fifth-order blending). */
+void pl_patch_eval(const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order, pl_patch_point *out);
+
+/* Unit surface normal (dQ/ds x dQ/dt normalised) at (s, t). Where the cross product
+** vanishes (a collapsed edge or corner, as at the teapot's lid knob and bottom) the
+** limit is used: the normal of the nearest non-degenerate direction, found from the
+** second derivatives. Returns 0, or -1 only for a patch that is degenerate
+** everywhere around (s, t) (a point or a curve); n is then (0, 0, 0). */
+int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n);
+
+/* The same from an evaluated point (order >= 1, and 2 for the degenerate limit). */
+int pl_patch_point_normal(const pl_patch_point *pt, pl_nvec3 *n);
+
+/* Coons [P] to Bezier [B] (eq. C.7, B = [A][P][A]^T) and back (eq. C.8), rounded. */
+void pl_patch_from_coons(const pl_coons *c, pl_patch *b);
+void pl_patch_to_coons(const pl_patch *b, pl_coons *c);
+
+/* De Casteljau subdivision along s (at s0) or along t (at t0). */
+void pl_patch_split_s(const pl_patch *p, pl_q30 s0, pl_patch *lo, pl_patch *hi);
+void pl_patch_split_t(const pl_patch *p, pl_q30 t0, pl_patch *lo, pl_patch *hi);
+/* Split at 1/2 in both directions: q[0] = [0,.5]x[0,.5], q[1] = [.5,1]x[0,.5],
+** q[2] = [0,.5]x[.5,1], q[3] = [.5,1]x[.5,1] (s first). Exact halving. */
+void pl_patch_split4(const pl_patch *p, pl_patch q[4]);
+
+/* Axis-aligned bounds of the convex hull of the control points (contains the patch). */
+void pl_patch_bounds(const pl_patch *p, pl_vec3 *lo, pl_vec3 *hi);
+
+#endif

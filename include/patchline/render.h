@@ -1,0 +1,104 @@
+/* Rendering a frame: the one entry point every visible-surface method shares.
+**
+**   pl_arena a; pl_arena_init(&a, buf, sizeof buf);
+**   pl_view v;  pl_view_fit(&v, &scene, 320, 240);      // or set eye/at/up/fov
+**   pl_render_opts o; pl_render_opts_default(&o);
+**   o.method = &pl_method_zbuffer;
+**   err = pl_render(&scene, &v, &o, &port, &a, &stats);
+**
+** Methods are const objects, so a firmware image links only the ones it names;
+** pl_method_find() (which names them all) is for tools.
+*/
+#ifndef PATCHLINE_RENDER_H
+#define PATCHLINE_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "arena.h"
+#include "geom.h"
+#include "scene.h"
+#include "shade.h"
+#include "pixel.h"
+#include "port.h"
+
+/* The camera as a caller gives it, in working units (gluLookAt + gluPerspective). */
+typedef struct pl_view {
+	pl_vec3 eye, at, up;
+	pl_q16 fovy_deg;              /* vertical field of view, degrees */
+	int32_t width, height;
+	pl_q16 znear, zfar;           /* both 0: chosen from the scene's bounding sphere */
+} pl_view;
+
+/* The default view of a scene: looks at the bounding-box centre from direction
+** (1, -2, 1.2), +z up, fov 35 degrees, at a distance where the bounding sphere
+** fits the image. */
+void pl_view_fit(pl_view *v, const pl_scene *s, int32_t width, int32_t height);
+
+typedef struct pl_method pl_method;         /* a visible-surface method */
+extern const pl_method pl_method_zbuffer;   /* z-buffer over polygons (patches diced) */
+extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
+
+/* The method called `name` ("zbuffer", "catmull", ...), or NULL. */
+const pl_method *pl_method_find(const char *name);
+const char *pl_method_name(const pl_method *m);
+/* The i-th method this build has (NULL past the end), for --help and benches. */
+const pl_method *pl_method_at(unsigned i);
+
+/* One line of the visible-fragment buffer, for callers that want more than colour
+** (--id-out, --normal-out, analysis). Arrays hold `width` pixels. */
+typedef struct pl_aux_line {
+	int32_t width;
+	const uint16_t *id;           /* 1 + primitive, 0 = background */
+	const int16_t *nrm;           /* 3 per pixel: eye-space unit normal, Q1.15,
+	                                 turned towards the viewer; 0 where id is 0 */
+	const pl_depth *depth;        /* window depth, PL_DEPTH_FAR where id is 0 */
+	const pl_q30 *st;             /* 2 per pixel (s, t) where known, else NULL */
+} pl_aux_line;
+
+typedef void (*pl_aux_fn)(void *ctx, int32_t y, const pl_aux_line *line);
+
+typedef struct pl_render_opts {
+	const pl_method *method;      /* NULL: the best method the build has for the scene */
+	pl_shading shading;           /* PL_SHADE_DEFAULT: exact for patches, gouraud for polygons */
+	pl_dither dither;
+	pl_lighting lighting;         /* lighting.n == 0: pl_lighting_default((1, -2, 2)) */
+	pl_c15 background[3];
+	uint32_t dice;                /* patches diced into dice x dice cells for polygon methods */
+	pl_q30 crease_cos;            /* cos of the crease angle for averaged vertex normals */
+	uint32_t aa;                  /* samples per pixel for antialiasing, 1 = off */
+	pl_aux_fn aux;                /* called with each line's fragments, or NULL */
+	void *aux_ctx;
+	int need_st;                  /* keep (s, t) per pixel for aux (analysis) */
+	void (*progress)(void *ctx, int32_t lines_done, int32_t height);
+	void *progress_ctx;
+} pl_render_opts;
+
+/* Defaults: method NULL, shading default, dither default, default lighting, black
+** background, dice 8, crease 60 degrees, aa 1, no aux, no progress. */
+void pl_render_opts_default(pl_render_opts *o);
+
+/* Figures of the last frame. */
+typedef struct pl_stats {
+	const char *algo;
+	uint32_t covered;             /* pixels with any primitive's coverage */
+	uint32_t lines;               /* lines emitted */
+	uint32_t coherent_lines;      /* scan-line methods: lines reusing the last visibility */
+	size_t arena_peak;            /* most arena bytes held at once */
+	size_t framebuffer;           /* bytes of frame or depth buffers the method allocated */
+	size_t arena_short;           /* on PL_ERR_NOMEM: bytes missing */
+} pl_stats;
+
+/* Renders one frame of `scene` seen through `view` and sends it, line by line,
+** to `port`. All working memory comes from `arena` (released on return). stats
+** may be NULL. Returns 0, or PL_ERR_ARG (bad options or sizes), PL_ERR_GEOM (bad
+** camera), PL_ERR_RANGE (coordinates too large for the fixed-point range),
+** PL_ERR_NOMEM (arena too small: stats->arena_short says by how much), or the
+** port's error. */
+int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *opts,
+              const pl_port *port, pl_arena *arena, pl_stats *stats);
+
+/* Arena bytes pl_render() needs for these arguments (an upper bound). */
+int pl_render_arena_bytes(const pl_scene *scene, const pl_view *view,
+                          const pl_render_opts *opts, const pl_port *port, size_t *bytes);
+
+#endif

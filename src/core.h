@@ -1,0 +1,166 @@
+/* Internal header of the core: the frame, the span, the line pipeline, methods.
+**
+** Everything in src/ includes this. It poisons float and double, so the compiler
+** enforces that the core is fixed point only. No OS headers, no malloc, no mutable
+** statics: all state lives in a pl_frame on the caller's stack and in the arena.
+*/
+#ifndef PL_CORE_H
+#define PL_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include "patchline.h"
+
+#if defined(__GNUC__)
+#pragma GCC poison float double
+#endif
+
+/* --- the fragment line: what is visible at each pixel of one scan line ---
+** Struct of arrays, `width` entries each. The pipeline owns one (the line depth
+** buffer of scan-line methods); a buffer method (z-buffer, Catmull) keeps one per
+** row as its frame and hands them to the pipeline in emission order. */
+typedef struct pl_fragline {
+	pl_depth *depth;     /* PL_DEPTH_FAR where empty */
+	uint16_t *id;        /* 1 + primitive, 0 = empty */
+	int16_t *nrm;        /* 3 per pixel: eye-space unit normal, Q1.15 */
+	pl_c15 *rgb;         /* 3 per pixel: final colour where lit[x] (flat, Gouraud) */
+	uint8_t *lit;        /* 1 = rgb is final, 0 = shade from nrm */
+	pl_q30 *st;          /* 2 per pixel (s, t), or NULL when the frame keeps none */
+} pl_fragline;
+
+/* Bytes of one fragment line of `width` pixels (with (s, t) when st != 0). */
+size_t pl_fragline_bytes(int32_t width, int st);
+/* Carves a fragment line out of the arena; returns 0 or PL_ERR_NOMEM. */
+int pl_fragline_alloc(pl_arena *a, int32_t width, int st, pl_fragline *fl);
+/* Empties x in [0, width). */
+void pl_fragline_clear(pl_fragline *fl, int32_t width);
+
+/* --- the span: a run of pixels on one scan line from one primitive ---
+** Each attribute comes either as an interpolant (value at x0 and step per pixel;
+** its bit in `interp`) or as a per-pixel array indexed from x0 (bit in `array`).
+** An attribute in neither mask is absent. */
+enum {
+	PL_SPAN_Z = 1u << 0,        /* window depth */
+	PL_SPAN_RGB = 1u << 1,      /* final colour (flat, Gouraud): no shading */
+	PL_SPAN_NRM = 1u << 2,      /* eye-space normal: shaded per pixel */
+	PL_SPAN_ST = 1u << 3,       /* patch parameters */
+	PL_SPAN_COVER = 1u << 4     /* coverage (antialiasing); absent = full */
+};
+
+typedef struct pl_span {
+	int32_t y, x0, x1;          /* pixels x0 <= x < x1 of row y (clipped by the put) */
+	uint32_t id;                /* 1 + primitive */
+	const pl_material *mat;
+	unsigned interp, array;     /* PL_SPAN_* */
+	/* interpolants */
+	int64_t z, dz;              /* depth * 2^16 */
+	int32_t rgb[3], drgb[3];    /* colour Q30 (1.0 = 2^30) */
+	pl_q30 n[3], dn[3];         /* normal (renormalised per pixel) */
+	pl_q30 st[2], dst[2];
+	pl_q30 cover;               /* constant coverage Q30 when not an array */
+	/* arrays, entry 0 = pixel x0 */
+	const pl_depth *za;
+	const pl_c15 *rgba;         /* 3 per pixel */
+	const pl_q30 *na;           /* 3 per pixel, unit */
+	const pl_q30 *sta;          /* 2 per pixel */
+	const uint16_t *cova;       /* coverage Q15 (32768 = full) */
+} pl_span;
+
+/* How pl_line_put() writes a span. */
+enum {
+	PL_PUT_DIRECT = 0,   /* opaque, visibility already resolved: shade and write */
+	PL_PUT_RESOLVE,      /* opaque, keep the nearest per pixel (line depth buffer);
+	                        shading deferred to the end of the line */
+	PL_PUT_OVER,         /* shade now, composite over what is there (back to front),
+	                        alpha = coverage * (1 - transmission); hidden behind
+	                        resolved fragments where the depth says so */
+	PL_PUT_ADD           /* shade now, add colour * coverage (exact-coverage AA) */
+};
+
+/* --- methods --- */
+typedef struct pl_frame pl_frame;
+
+enum {
+	PL_M_MESHES = 1u << 0,      /* draws polygon meshes */
+	PL_M_PATCHES = 1u << 1,     /* draws patches directly (else dices them) */
+	PL_M_STREAMS = 1u << 2,     /* no frame buffer: O(width) line memory */
+	PL_M_RESOLVE = 1u << 3      /* uses PL_PUT_RESOLVE (needs the pipeline's fragment line) */
+};
+
+struct pl_method {
+	const char *name;
+	unsigned flags;
+	/* Renders the frame: for k in [0, height) row y = pl_frame_row(fr, k), emits
+	** it with pl_line_begin/put/end. Returns 0 or an error (pl_line_end's). */
+	int (*render)(pl_frame *fr);
+	/* Arena bytes render() takes beyond the pipeline's own (an upper bound). */
+	size_t (*arena_bytes)(const pl_frame *fr);
+};
+
+/* --- the frame: everything one render needs, on the caller's stack --- */
+struct pl_frame {
+	const pl_scene *scene;
+	const pl_render_opts *opts;
+	const pl_port *port;
+	pl_arena *arena;
+	pl_stats *stats;
+	const pl_method *method;
+	pl_camera cam;
+	pl_shader shader;
+	pl_shading shade_mesh;      /* resolved shading for polygons */
+	pl_shading shade_patch;     /* resolved shading for patches */
+	pl_dither dither;           /* resolved */
+	int32_t width, height;
+	int keep_st;                /* the fragment lines carry (s, t) */
+	/* pipeline state (src/pipe/pipe.c) */
+	struct {
+		int32_t y;              /* row being built, -1 between lines */
+		int32_t emitted;        /* rows sent so far */
+		int resolved_shaded;    /* the fragment line of this row has been shaded */
+		pl_fragline own;        /* the pipeline's fragment line (when allocated) */
+		pl_fragline *frags;     /* the fragment line of this row (own or a method's) */
+		pl_c15 *acc;            /* 3 per pixel: premultiplied colour */
+		uint16_t *cov;          /* coverage so far, Q15 */
+		uint8_t *out[2];        /* packed line buffers */
+		unsigned out_i, nout;
+		int16_t *err;           /* error-diffusion line, or NULL */
+		size_t line_bytes;
+		int field;              /* current field index */
+	} pipe;
+};
+
+/* The k-th row to emit. */
+static inline int32_t pl_frame_row(const pl_frame *fr, int32_t k)
+{
+	return pl_order_row(fr->port->order, fr->height, k);
+}
+
+/* Sets up the pipeline's buffers in the arena (called by pl_render before the
+** method). Returns 0 or PL_ERR_NOMEM. */
+int pl_pipe_init(pl_frame *fr, int want_frags);
+/* Arena bytes pl_pipe_init() takes. */
+size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags);
+
+/* Starts row y: empties the colour line (and the pipeline's fragment line). */
+void pl_line_begin(pl_frame *fr, int32_t y);
+/* Writes a span into the current row (clipped to [0, width)). */
+void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode);
+/* Uses `fl` as this row's fragment line (buffer methods): its fragments are
+** shaded as if they had been put with PL_PUT_RESOLVE. fl stays the caller's; the
+** pipeline may turn its normals towards the viewer in place. */
+void pl_line_frags(pl_frame *fr, pl_fragline *fl);
+/* Finishes the row: shades resolved fragments, composes over the background,
+** converts to the port's format, dithers, hands it to the port, calls aux and
+** progress. Returns 0 or the port's error (the method must stop and return it). */
+int pl_line_end(pl_frame *fr);
+
+/* Shades one fragment: material of `id`, facing unit normal n (Q1.15 in, turned
+** towards the viewer in place), at pixel (x, y) with depth d. */
+void pl_shade_fragment(const pl_frame *fr, const pl_material *m, int16_t n[3],
+                       int32_t x, int32_t y, pl_depth d, pl_c15 out[3]);
+
+/* The unit direction towards the viewer at image point (ix, iy) (Q16.16 pixels). */
+pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy);
+
+#endif
