@@ -1,0 +1,506 @@
+/* Pixel formats: quantisation, dithering, packing and unpacking (pixel.h).
+**
+** pl_pixel_pack_line() runs once per emitted line on the target, so it chooses
+** one loop per line (one switch) and each loop does only clamps, multiplies,
+** shifts and byte stores per pixel. Multi-byte words are stored byte by byte in
+** the order the format defines, never through a host-endian word store.
+**
+** Channel values are Q15 (0 .. 32768); every quantiser clamps to 32768 first, so
+** with M <= 255 all intermediate sums stay below 2^31 in uint32_t.
+*/
+#include "../core.h"
+
+#define C_ONE 32768u
+
+/* The 8x8 Bayer index matrix b(x, y) in 0..63, stored as the ordered-dither
+** threshold 256 + 512 * b, i.e. (b + 1/2) / 64 of a quantisation step in Q15:
+** its mean over the matrix is exactly 1/2, the rounding threshold of NONE. */
+#define T(b) (256u + 512u * (b))
+static const uint16_t bayer_t[8][8] = {
+	{ T(0),  T(32), T(8),  T(40), T(2),  T(34), T(10), T(42) },
+	{ T(48), T(16), T(56), T(24), T(50), T(18), T(58), T(26) },
+	{ T(12), T(44), T(4),  T(36), T(14), T(46), T(6),  T(38) },
+	{ T(60), T(28), T(52), T(20), T(62), T(30), T(54), T(22) },
+	{ T(3),  T(35), T(11), T(43), T(1),  T(33), T(9),  T(41) },
+	{ T(51), T(19), T(59), T(27), T(49), T(17), T(57), T(25) },
+	{ T(15), T(47), T(7),  T(39), T(13), T(45), T(5),  T(37) },
+	{ T(63), T(31), T(55), T(23), T(61), T(29), T(53), T(21) }
+};
+#undef T
+/* NONE through the same loops: a constant threshold of 1/2 step. */
+static const uint16_t none_t[8] = { 16384, 16384, 16384, 16384, 16384, 16384, 16384, 16384 };
+
+static const char *const fmt_name[PL_FMT_COUNT] = {
+	"mono1", "gray4", "gray8", "rgb332", "rgb565", "bgr565", "rgb565be",
+	"rgb888", "bgr888", "xrgb8888", "xbgr8888", "yuyv", "uyvy"
+};
+static const uint8_t fmt_bpp[PL_FMT_COUNT] = { 1, 4, 8, 8, 16, 16, 16, 24, 24, 32, 32, 16, 16 };
+
+static int fmt_ok(pl_format f)
+{
+	return (unsigned)f < (unsigned)PL_FMT_COUNT;
+}
+
+unsigned pl_format_bpp(pl_format f)
+{
+	return fmt_ok(f) ? fmt_bpp[f] : 0u;
+}
+
+const char *pl_format_name(pl_format f)
+{
+	return fmt_ok(f) ? fmt_name[f] : NULL;
+}
+
+/* strcmp(a, b) == 0 without libc (the core needs none for this). */
+static int same_str(const char *a, const char *b)
+{
+	while (*a && *a == *b) {
+		a++;
+		b++;
+	}
+	return *a == *b;
+}
+
+int pl_format_parse(const char *name, pl_format *f)
+{
+	unsigned i;
+
+	if (!name || !f)
+		return PL_ERR_ARG;
+	for (i = 0; i < (unsigned)PL_FMT_COUNT; i++) {
+		if (same_str(name, fmt_name[i])) {
+			*f = (pl_format)i;
+			return 0;
+		}
+	}
+	return PL_ERR_ARG;
+}
+
+size_t pl_format_line_bytes(pl_format f, int32_t width)
+{
+	size_t n;
+
+	if (width <= 0 || !fmt_ok(f))
+		return 0;
+	n = (size_t)width;
+	switch (f) {
+	case PL_FMT_MONO1: return (n + 7) / 8;
+	case PL_FMT_GRAY4: return (n + 1) / 2;
+	case PL_FMT_YUYV:
+	case PL_FMT_UYVY: return (n + 1) / 2 * 4;
+	default: return n * (fmt_bpp[f] / 8u);
+	}
+}
+
+pl_dither pl_dither_resolve(pl_format f, pl_dither d)
+{
+	if (!fmt_ok(f) || fmt_bpp[f] >= 24 || f == PL_FMT_YUYV || f == PL_FMT_UYVY)
+		return PL_DITHER_NONE;
+	switch (d) {
+	case PL_DITHER_DEFAULT: return PL_DITHER_ORDERED;
+	case PL_DITHER_NONE:
+	case PL_DITHER_ORDERED:
+	case PL_DITHER_DIFFUSE: return d;
+	default: return PL_DITHER_NONE;
+	}
+}
+
+/* ---- packing ------------------------------------------------------------- */
+
+static inline uint32_t clampc(pl_c15 v)
+{
+	uint32_t c = v;
+	return c > C_ONE ? C_ONE : c;
+}
+
+/* BT.601 luma in Q15 of clamped channels (weights sum to 32768, so a gray
+** r = g = b gives exactly r). */
+static inline uint32_t luma15(const pl_c15 *p)
+{
+	return (9798u * clampc(p[0]) + 19235u * clampc(p[1]) + 3735u * clampc(p[2]) + 16384u) >> 15;
+}
+
+/* q = floor((v * m + t) / 2^15), v <= 32768, t < 32768: q in [0, m]. */
+static inline uint32_t quant(uint32_t v, uint32_t m, uint32_t t)
+{
+	return (v * m + t) >> 15;
+}
+
+/* mono1 / gray4 / gray8 with threshold row tr (ordered or none): `bits` per
+** pixel, MSB first, a partial last byte padded with zero bits. */
+static void pack_gray_thr(unsigned bits, const uint16_t *tr, int32_t w,
+                          const pl_c15 *rgb, uint8_t *out)
+{
+	uint32_t m = (1u << bits) - 1u, acc = 0;
+	unsigned n = 0;
+	int32_t x;
+
+	for (x = 0; x < w; x++, rgb += 3) {
+		acc = (acc << bits) | quant(luma15(rgb), m, tr[x & 7]);
+		n += bits;
+		if (n == 8) {
+			*out++ = (uint8_t)acc;
+			acc = 0;
+			n = 0;
+		}
+	}
+	if (n)
+		*out = (uint8_t)(acc << (8 - n));
+}
+
+static void pack_332_thr(const uint16_t *tr, int32_t w, const pl_c15 *rgb, uint8_t *out)
+{
+	int32_t x;
+
+	for (x = 0; x < w; x++, rgb += 3) {
+		uint32_t t = tr[x & 7];
+		out[x] = (uint8_t)(quant(clampc(rgb[0]), 7, t) << 5 | quant(clampc(rgb[1]), 7, t) << 2
+		                   | quant(clampc(rgb[2]), 3, t));
+	}
+}
+
+/* rgb565 family: R at bit rs, B at bit bs (11 / 0), G at 5; the word's low byte
+** goes to offset lo (0 little-endian, 1 big-endian) of each pixel's 2 bytes. */
+static void pack_565_thr(unsigned rs, unsigned bs, unsigned lo, const uint16_t *tr,
+                         int32_t w, const pl_c15 *rgb, uint8_t *out)
+{
+	uint8_t *o0 = out + lo, *o1 = out + (lo ^ 1u);
+	int32_t x;
+
+	for (x = 0; x < w; x++, rgb += 3) {
+		uint32_t t = tr[x & 7];
+		uint32_t v = quant(clampc(rgb[0]), 31, t) << rs | quant(clampc(rgb[1]), 63, t) << 5
+		             | quant(clampc(rgb[2]), 31, t) << bs;
+		o0[2 * x] = (uint8_t)v;
+		o1[2 * x] = (uint8_t)(v >> 8);
+	}
+}
+
+/* 8 bits a channel, rounded to nearest. */
+static inline uint8_t q8(pl_c15 v)
+{
+	return (uint8_t)((clampc(v) * 255u + 16384u) >> 15);
+}
+
+/* rgb888 / bgr888: R to byte ro, G to 1, B to bo. */
+static void pack_888(unsigned ro, unsigned bo, int32_t w, const pl_c15 *rgb, uint8_t *out)
+{
+	const pl_c15 *end = rgb + 3 * (size_t)w;
+
+	for (; rgb < end; rgb += 3, out += 3) {
+		out[ro] = q8(rgb[0]);
+		out[1] = q8(rgb[1]);
+		out[bo] = q8(rgb[2]);
+	}
+}
+
+/* xrgb8888 / xbgr8888 (little-endian words): R to byte ro, G to 1, B to bo,
+** X = 0xFF to byte 3. */
+static void pack_8888(unsigned ro, unsigned bo, int32_t w, const pl_c15 *rgb, uint8_t *out)
+{
+	const pl_c15 *end = rgb + 3 * (size_t)w;
+
+	for (; rgb < end; rgb += 3, out += 4) {
+		out[ro] = q8(rgb[0]);
+		out[1] = q8(rgb[1]);
+		out[bo] = q8(rgb[2]);
+		out[3] = 0xFF;
+	}
+}
+
+/* BT.601 limited range (pixel.h), fixed point with 2^23 denominators: luma
+** weights 219 * (0.299, 0.587, 0.114) * 2^8 on Q15 channels; chroma weights
+** 224 * (...) * 2^7 on the sum of a pair's Q15 channels. The offsets (16 or 128,
+** plus 1/2 for rounding) keep every sum non-negative and below 2^31. */
+static inline uint8_t yuv_y(const pl_c15 *p)
+{
+	return (uint8_t)((16763u * clampc(p[0]) + 32910u * clampc(p[1]) + 6391u * clampc(p[2])
+	                  + (16u << 23) + (1u << 22)) >> 23);
+}
+
+static inline void yuv_uv(const pl_c15 *p0, const pl_c15 *p1, uint8_t *u, uint8_t *v)
+{
+	uint32_t r = clampc(p0[0]) + clampc(p1[0]);
+	uint32_t g = clampc(p0[1]) + clampc(p1[1]);
+	uint32_t b = clampc(p0[2]) + clampc(p1[2]);
+	const uint32_t off = (128u << 23) + (1u << 22);
+
+	*u = (uint8_t)((off + 14336u * b - 4838u * r - 9498u * g) >> 23);
+	*v = (uint8_t)((off + 14336u * r - 12005u * g - 2331u * b) >> 23);
+}
+
+/* yuyv / uyvy: per pair, Y0 at byte yo, Y1 at yo + 2, Cb at uo, Cr at vo. An odd
+** width pairs the last pixel with itself. */
+static void pack_yuv(unsigned yo, unsigned uo, unsigned vo, int32_t w,
+                     const pl_c15 *rgb, uint8_t *out)
+{
+	int32_t x;
+
+	for (x = 0; x + 1 < w; x += 2, rgb += 6, out += 4) {
+		out[yo] = yuv_y(rgb);
+		out[yo + 2] = yuv_y(rgb + 3);
+		yuv_uv(rgb, rgb + 3, &out[uo], &out[vo]);
+	}
+	if (x < w) {
+		out[yo] = out[yo + 2] = yuv_y(rgb);
+		yuv_uv(rgb, rgb, &out[uo], &out[vo]);
+	}
+}
+
+/* One Floyd-Steinberg step of one channel. vm = v * m (v clamped, Q15 steps),
+** in = error carried into this pixel (Q15 steps: 7/16 from the left neighbour
+** plus the err entry). Returns q in [0, m] and the error e = vm + in - q * 2^15,
+** clamped to [-2^14, 2^14] (it only ever needs clamping where q saturates at 0
+** or m with corrupted or extreme carried error), as es = round(e / 16) in
+** [-1024, 1024]: the carried weights are then 7, 3, 5, 1 times es, which are
+** again in Q15 steps, with no division. With zeroed err at the start of a
+** field the error stays within [-2^14, 2^14] without the clamp (incoming error
+** is a weighted mean of 16 * es), so the clamp changes nothing for valid state. */
+static inline uint32_t fs_step(uint32_t vm, int32_t in, uint32_t m, int32_t *es)
+{
+	int32_t u = (int32_t)vm + in, e;
+	uint32_t q;
+
+	if (u < 0) {
+		q = 0;
+		e = u < -16384 ? -16384 : u;
+	} else {
+		q = ((uint32_t)u + 16384u) >> 15;
+		if (q > m) {
+			q = m;
+			e = u - (int32_t)(m << 15);
+			if (e > 16384)
+				e = 16384;
+		} else {
+			e = u - (int32_t)(q << 15);
+		}
+	}
+	/* floor((e + 8) / 16) without shifting a negative number. */
+	*es = (int32_t)((uint32_t)(e + 16392) >> 4) - 1024;
+	return q;
+}
+
+/* Writes the error of slot x - 1 (now complete) and moves the running sums on:
+** a = partial sum for slot x (1 es[x-1] + 5 es[x] after this), b = for slot x + 1. */
+static inline void fs_spread(int16_t *slot_prev, int32_t es, int32_t *a, int32_t *b, int32_t *carry)
+{
+	*slot_prev = (int16_t)(*a + 3 * es);
+	*a = *b + 5 * es;
+	*b = es;
+	*carry = 7 * es;
+}
+
+/* mono1 / gray4 / gray8 with diffusion of the luma (err channel 0). */
+static void pack_gray_diff(unsigned bits, int32_t w, const pl_c15 *rgb, int16_t *err, uint8_t *out)
+{
+	uint32_t m = (1u << bits) - 1u, acc = 0;
+	int32_t carry = 0, a = 0, b = 0, x;
+	int16_t *e = err + 3;                  /* entry of pixel x, channel 0 */
+	unsigned n = 0;
+
+	for (x = 0; x < w; x++, rgb += 3, e += 3) {
+		int32_t es;
+		uint32_t q = fs_step(luma15(rgb) * m, carry + e[0], m, &es);
+		fs_spread(e - 3, es, &a, &b, &carry);
+		acc = (acc << bits) | q;
+		n += bits;
+		if (n == 8) {
+			*out++ = (uint8_t)acc;
+			acc = 0;
+			n = 0;
+		}
+	}
+	e[-3] = (int16_t)a;
+	e[0] = (int16_t)b;
+	if (n)
+		*out = (uint8_t)(acc << (8 - n));
+}
+
+/* rgb332 and the rgb565 family with diffusion: channel c has m[c] levels at bit
+** sh[c]; nb = 1 (rgb332) or 2 bytes a pixel, low byte at offset lo. */
+static void pack_rgb_diff(const uint32_t m[3], const unsigned sh[3], unsigned nb, unsigned lo,
+                          int32_t w, const pl_c15 *rgb, int16_t *err, uint8_t *out)
+{
+	int32_t carry[3] = { 0, 0, 0 }, a[3] = { 0, 0, 0 }, b[3] = { 0, 0, 0 }, x;
+	int16_t *e = err + 3;                  /* entries of pixel x */
+	unsigned c;
+
+	for (x = 0; x < w; x++, rgb += 3, e += 3) {
+		uint32_t v = 0;
+		for (c = 0; c < 3; c++) {
+			int32_t es;
+			uint32_t q = fs_step(clampc(rgb[c]) * m[c], carry[c] + e[c], m[c], &es);
+			fs_spread(e + c - 3, es, &a[c], &b[c], &carry[c]);
+			v |= q << sh[c];
+		}
+		if (nb == 1) {
+			*out++ = (uint8_t)v;
+		} else {
+			out[lo] = (uint8_t)v;
+			out[lo ^ 1u] = (uint8_t)(v >> 8);
+			out += 2;
+		}
+	}
+	for (c = 0; c < 3; c++) {
+		e[c - 3] = (int16_t)a[c];
+		e[c] = (int16_t)b[c];
+	}
+}
+
+static const uint32_t m332[3] = { 7, 7, 3 }, m565[3] = { 31, 63, 31 };
+static const unsigned s332[3] = { 5, 2, 0 }, s565[3] = { 11, 5, 0 }, s565b[3] = { 0, 5, 11 };
+
+void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
+                        const pl_c15 *rgb, int16_t *err, uint8_t *out)
+{
+	const uint16_t *tr;
+
+	if (width <= 0)
+		return;
+	PL_ASSERT(rgb && out);
+	d = pl_dither_resolve(f, d);
+	if (d == PL_DITHER_DIFFUSE && !err)
+		d = PL_DITHER_ORDERED;
+	if (d == PL_DITHER_DIFFUSE) {
+		switch (f) {
+		case PL_FMT_MONO1: pack_gray_diff(1, width, rgb, err, out); break;
+		case PL_FMT_GRAY4: pack_gray_diff(4, width, rgb, err, out); break;
+		case PL_FMT_GRAY8: pack_gray_diff(8, width, rgb, err, out); break;
+		case PL_FMT_RGB332: pack_rgb_diff(m332, s332, 1, 0, width, rgb, err, out); break;
+		case PL_FMT_RGB565: pack_rgb_diff(m565, s565, 2, 0, width, rgb, err, out); break;
+		case PL_FMT_BGR565: pack_rgb_diff(m565, s565b, 2, 0, width, rgb, err, out); break;
+		case PL_FMT_RGB565BE: pack_rgb_diff(m565, s565, 2, 1, width, rgb, err, out); break;
+		default: break;  /* resolve() gives DIFFUSE only for the formats above */
+		}
+		return;
+	}
+	/* (uint32_t)y & 7: the row's place in the matrix for any y, negative too. */
+	tr = d == PL_DITHER_ORDERED ? bayer_t[(uint32_t)y & 7u] : none_t;
+	switch (f) {
+	case PL_FMT_MONO1: pack_gray_thr(1, tr, width, rgb, out); break;
+	case PL_FMT_GRAY4: pack_gray_thr(4, tr, width, rgb, out); break;
+	case PL_FMT_GRAY8: pack_gray_thr(8, tr, width, rgb, out); break;
+	case PL_FMT_RGB332: pack_332_thr(tr, width, rgb, out); break;
+	case PL_FMT_RGB565: pack_565_thr(11, 0, 0, tr, width, rgb, out); break;
+	case PL_FMT_BGR565: pack_565_thr(0, 11, 0, tr, width, rgb, out); break;
+	case PL_FMT_RGB565BE: pack_565_thr(11, 0, 1, tr, width, rgb, out); break;
+	case PL_FMT_RGB888: pack_888(0, 2, width, rgb, out); break;
+	case PL_FMT_BGR888: pack_888(2, 0, width, rgb, out); break;
+	case PL_FMT_XRGB8888: pack_8888(2, 0, width, rgb, out); break;
+	case PL_FMT_XBGR8888: pack_8888(0, 2, width, rgb, out); break;
+	case PL_FMT_YUYV: pack_yuv(0, 1, 3, width, rgb, out); break;
+	case PL_FMT_UYVY: pack_yuv(1, 0, 2, width, rgb, out); break;
+	default: break;
+	}
+}
+
+/* ---- unpacking ----------------------------------------------------------- */
+
+/* Bit replication of an n-bit level to 8 bits. */
+static inline uint8_t rep2(uint32_t v) { return (uint8_t)(v * 85u); }
+static inline uint8_t rep3(uint32_t v) { return (uint8_t)(v << 5 | v << 2 | v >> 1); }
+static inline uint8_t rep5(uint32_t v) { return (uint8_t)(v << 3 | v >> 2); }
+static inline uint8_t rep6(uint32_t v) { return (uint8_t)(v << 2 | v >> 4); }
+
+static inline void put3(uint8_t *o, uint8_t r, uint8_t g, uint8_t b)
+{
+	o[0] = r;
+	o[1] = g;
+	o[2] = b;
+}
+
+/* BT.601 inverse, Q16 weights (pixel.h); v already includes the 1/2 rounding. */
+static inline uint8_t clamp8_q16(int32_t v)
+{
+	uint32_t u;
+
+	if (v < 0)
+		return 0;
+	u = (uint32_t)v >> 16;
+	return u > 255u ? 255u : (uint8_t)u;
+}
+
+static inline void yuv_to_rgb(uint32_t y, uint32_t cb, uint32_t cr, uint8_t *o)
+{
+	int32_t l = 76309 * ((int32_t)y - 16) + 32768;
+	int32_t u = (int32_t)cb - 128, v = (int32_t)cr - 128;
+
+	o[0] = clamp8_q16(l + 104597 * v);
+	o[1] = clamp8_q16(l - 25675 * u - 53279 * v);
+	o[2] = clamp8_q16(l + 132201 * u);
+}
+
+static void unpack_yuv(unsigned yo, unsigned uo, unsigned vo, int32_t w,
+                       const uint8_t *in, uint8_t *o)
+{
+	int32_t x;
+
+	for (x = 0; x < w; x += 2, in += 4, o += 6) {
+		yuv_to_rgb(in[yo], in[uo], in[vo], o);
+		if (x + 1 < w)
+			yuv_to_rgb(in[yo + 2], in[uo], in[vo], o + 3);
+	}
+}
+
+void pl_pixel_unpack_line(pl_format f, int32_t width, const uint8_t *in, uint8_t *o)
+{
+	int32_t x;
+
+	if (width <= 0)
+		return;
+	PL_ASSERT(in && o);
+	switch (f) {
+	case PL_FMT_MONO1:
+		for (x = 0; x < width; x++, o += 3) {
+			uint8_t g = (uint8_t)(((in[x >> 3] >> (7 - (x & 7))) & 1) ? 255 : 0);
+			put3(o, g, g, g);
+		}
+		break;
+	case PL_FMT_GRAY4:
+		for (x = 0; x < width; x++, o += 3) {
+			uint32_t v = (x & 1) ? (in[x >> 1] & 15u) : (uint32_t)(in[x >> 1] >> 4);
+			uint8_t g = (uint8_t)(v * 17u);
+			put3(o, g, g, g);
+		}
+		break;
+	case PL_FMT_GRAY8:
+		for (x = 0; x < width; x++, o += 3)
+			put3(o, in[x], in[x], in[x]);
+		break;
+	case PL_FMT_RGB332:
+		for (x = 0; x < width; x++, o += 3) {
+			uint32_t v = in[x];
+			put3(o, rep3(v >> 5), rep3((v >> 2) & 7u), rep2(v & 3u));
+		}
+		break;
+	case PL_FMT_RGB565:
+	case PL_FMT_BGR565:
+	case PL_FMT_RGB565BE: {
+		unsigned lo = f == PL_FMT_RGB565BE, rs = f == PL_FMT_BGR565 ? 0u : 11u, bs = 11u - rs;
+		for (x = 0; x < width; x++, o += 3, in += 2) {
+			uint32_t v = (uint32_t)in[lo] | (uint32_t)in[lo ^ 1u] << 8;
+			put3(o, rep5((v >> rs) & 31u), rep6((v >> 5) & 63u), rep5((v >> bs) & 31u));
+		}
+		break;
+	}
+	case PL_FMT_RGB888:
+		for (x = 0; x < width; x++, o += 3, in += 3)
+			put3(o, in[0], in[1], in[2]);
+		break;
+	case PL_FMT_BGR888:
+		for (x = 0; x < width; x++, o += 3, in += 3)
+			put3(o, in[2], in[1], in[0]);
+		break;
+	case PL_FMT_XRGB8888:
+		for (x = 0; x < width; x++, o += 3, in += 4)
+			put3(o, in[2], in[1], in[0]);
+		break;
+	case PL_FMT_XBGR8888:
+		for (x = 0; x < width; x++, o += 3, in += 4)
+			put3(o, in[0], in[1], in[2]);
+		break;
+	case PL_FMT_YUYV: unpack_yuv(0, 1, 3, width, in, o); break;
+	case PL_FMT_UYVY: unpack_yuv(1, 0, 2, width, in, o); break;
+	default: break;
+	}
+}
