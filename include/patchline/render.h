@@ -40,6 +40,10 @@ extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
 
 /* The method called `name` ("zbuffer", "catmull", ...), or NULL. */
 const pl_method *pl_method_find(const char *name);
+/* The best method this build has for the scene (patches, polygons or both). These
+** lookups name every method, so a firmware image that wants only one method names
+** it directly (&pl_method_...) instead and links nothing else. */
+const pl_method *pl_method_for_scene(const pl_scene *s);
 const char *pl_method_name(const pl_method *m);
 /* The i-th method this build has (NULL past the end), for --help and benches. */
 const pl_method *pl_method_at(unsigned i);
@@ -58,7 +62,7 @@ typedef struct pl_aux_line {
 typedef void (*pl_aux_fn)(void *ctx, int32_t y, const pl_aux_line *line);
 
 typedef struct pl_render_opts {
-	const pl_method *method;      /* NULL: the best method the build has for the scene */
+	const pl_method *method;      /* required: &pl_method_... or pl_method_for_scene() */
 	pl_shading shading;           /* PL_SHADE_DEFAULT: exact for patches, gouraud for polygons */
 	pl_dither dither;
 	pl_lighting lighting;         /* lighting.n == 0: pl_lighting_default((1, -2, 2)) */
@@ -73,7 +77,7 @@ typedef struct pl_render_opts {
 	void *progress_ctx;
 } pl_render_opts;
 
-/* Defaults: method NULL, shading default, dither default, default lighting, black
+/* Defaults: method NULL (must be set), shading default, dither default, default lighting, black
 ** background, dice 8, crease 60 degrees, aa 1, no aux, no progress. */
 void pl_render_opts_default(pl_render_opts *o);
 
@@ -90,7 +94,7 @@ typedef struct pl_stats {
 
 /* Renders one frame of `scene` seen through `view` and sends it, line by line,
 ** to `port`. All working memory comes from `arena` (released on return). stats
-** may be NULL. Returns 0, or PL_ERR_ARG (bad options or sizes), PL_ERR_GEOM (bad
+** may be NULL. Returns 0, or PL_ERR_ARG (no method, bad options or sizes), PL_ERR_GEOM (bad
 ** camera), PL_ERR_RANGE (coordinates too large for the fixed-point range),
 ** PL_ERR_NOMEM (arena too small: stats->arena_short says by how much), or the
 ** port's error. */

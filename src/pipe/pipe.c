@@ -1,0 +1,448 @@
+/* The one pixel pipeline: spans or fragment lines -> shading -> composition over
+** the background -> pixel format and dither -> the port, one line at a time.
+**
+** Per row the pipeline holds a colour line `acc` (premultiplied Q15 RGB) and its
+** coverage `cov` (Q15). DIRECT spans overwrite them; RESOLVE spans go into the
+** fragment line (the line depth buffer) and are shaded once per pixel when the row
+** ends (or before the first OVER span), so hidden surfaces cost no shading; OVER
+** and ADD spans are shaded at once and composited. The final colour is
+** acc + (1 - cov) * background.
+*/
+#include "../core.h"
+
+#define ALIGN_PAD ((size_t)PL_ARENA_ALIGN)
+
+size_t pl_fragline_bytes(int32_t width, int st)
+{
+	size_t w = (size_t)width;
+	size_t n = w * (sizeof(pl_depth) + sizeof(uint16_t) + 3 * sizeof(int16_t) +
+	                3 * sizeof(pl_c15) + 1) + 5 * ALIGN_PAD;
+	if (st)
+		n += w * 2 * sizeof(pl_q30) + ALIGN_PAD;
+	return n;
+}
+
+int pl_fragline_alloc(pl_arena *a, int32_t width, int st, pl_fragline *fl)
+{
+	size_t w = (size_t)width;
+	fl->depth = pl_arena_array(a, w, sizeof *fl->depth);
+	fl->id = pl_arena_array(a, w, sizeof *fl->id);
+	fl->nrm = pl_arena_array(a, 3 * w, sizeof *fl->nrm);
+	fl->rgb = pl_arena_array(a, 3 * w, sizeof *fl->rgb);
+	fl->lit = pl_arena_array(a, w, sizeof *fl->lit);
+	fl->st = st ? pl_arena_array(a, 2 * w, sizeof *fl->st) : NULL;
+	if (!fl->depth || !fl->id || !fl->nrm || !fl->rgb || !fl->lit || (st && !fl->st))
+		return PL_ERR_NOMEM;
+	pl_fragline_clear(fl, width);
+	return 0;
+}
+
+void pl_fragline_clear(pl_fragline *fl, int32_t width)
+{
+	size_t w = (size_t)width, i;
+	for (i = 0; i < w; i++)
+		fl->depth[i] = PL_DEPTH_FAR;
+	memset(fl->id, 0, w * sizeof *fl->id);
+	memset(fl->nrm, 0, 3 * w * sizeof *fl->nrm);
+	memset(fl->lit, 0, w);
+}
+
+static int wants_frags(const pl_frame *fr, int want)
+{
+	return want || fr->opts->aux != NULL;
+}
+
+size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
+{
+	size_t w = (size_t)fr->width;
+	size_t n = 3 * w * sizeof(pl_c15) + w * sizeof(uint16_t) + 2 * ALIGN_PAD;
+	unsigned nout = fr->port->line_buffers == 2 ? 2 : 1;
+	n += nout * (pl_format_line_bytes(fr->port->format, fr->width) + ALIGN_PAD);
+	if (fr->dither == PL_DITHER_DIFFUSE)
+		n += PL_DIFFUSE_ERR_LEN(w) * sizeof(int16_t) + ALIGN_PAD;
+	if (wants_frags(fr, want_frags))
+		n += pl_fragline_bytes(fr->width, fr->keep_st);
+	return n;
+}
+
+int pl_pipe_init(pl_frame *fr, int want_frags)
+{
+	size_t w = (size_t)fr->width;
+	unsigned i;
+	memset(&fr->pipe, 0, sizeof fr->pipe);
+	fr->pipe.y = -1;
+	fr->pipe.line_bytes = pl_format_line_bytes(fr->port->format, fr->width);
+	fr->pipe.nout = fr->port->line_buffers == 2 ? 2 : 1;
+	fr->pipe.acc = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15));
+	fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t));
+	if (!fr->pipe.acc || !fr->pipe.cov)
+		return PL_ERR_NOMEM;
+	for (i = 0; i < fr->pipe.nout; i++)
+		if (!(fr->pipe.out[i] = pl_arena_alloc(fr->arena, fr->pipe.line_bytes)))
+			return PL_ERR_NOMEM;
+	if (fr->dither == PL_DITHER_DIFFUSE &&
+	    !(fr->pipe.err = pl_arena_array(fr->arena, PL_DIFFUSE_ERR_LEN(w), sizeof(int16_t))))
+		return PL_ERR_NOMEM;
+	if (wants_frags(fr, want_frags) &&
+	    pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &fr->pipe.own))
+		return PL_ERR_NOMEM;
+	return 0;
+}
+
+void pl_line_begin(pl_frame *fr, int32_t y)
+{
+	size_t w = (size_t)fr->width;
+	fr->pipe.y = y;
+	fr->pipe.resolved_shaded = 0;
+	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
+	memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
+	if (fr->pipe.own.depth) {
+		pl_fragline_clear(&fr->pipe.own, fr->width);
+		fr->pipe.frags = &fr->pipe.own;
+	} else {
+		fr->pipe.frags = NULL;
+	}
+	/* error diffusion restarts with each field: its error flows along the
+	** emission order, which jumps between fields */
+	if (fr->pipe.err && (fr->pipe.emitted == 0 ||
+	    fr->pipe.emitted == pl_order_first_field_rows(fr->port->order, fr->height)))
+		memset(fr->pipe.err, 0, PL_DIFFUSE_ERR_LEN(w) * sizeof(int16_t));
+}
+
+void pl_line_frags(pl_frame *fr, pl_fragline *fl)
+{
+	fr->pipe.frags = fl;
+	fr->pipe.resolved_shaded = 0;
+}
+
+pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy)
+{
+	/* -p / |p| for the eye-space point p seen at (ix, iy): p is proportional to
+	** ((ix - cx) / F, -(iy - cy) / F, -1), so no depth is needed. */
+	pl_q30 u[3];
+	pl_normalize_q30(fr->cam.cx - ix, iy - fr->cam.cy, fr->cam.focal, u);
+	return (pl_nvec3){ u[0], u[1], u[2] };
+}
+
+static pl_vec3 frag_pos(const pl_frame *fr, int32_t x, int32_t y, pl_depth d)
+{
+	return pl_camera_unproject(&fr->cam, x * PL_Q16_ONE + PL_Q16_ONE / 2,
+	                           y * PL_Q16_ONE + PL_Q16_ONE / 2, d);
+}
+
+static int has_point_light(const pl_shader *sh)
+{
+	unsigned i;
+	for (i = 0; i < sh->n; i++)
+		if (sh->kind[i] == PL_LIGHT_POINT)
+			return 1;
+	return 0;
+}
+
+/* Shades with a Q2.30 unit normal, turning it towards the viewer; writes the
+** turned normal back. */
+static void shade30(const pl_frame *fr, const pl_material *m, pl_nvec3 *n, int32_t x,
+                    int32_t y, pl_depth d, pl_c15 out[3])
+{
+	pl_nvec3 v = pl_frame_view_dir(fr, x * PL_Q16_ONE + PL_Q16_ONE / 2,
+	                               y * PL_Q16_ONE + PL_Q16_ONE / 2);
+	pl_vec3 p = { 0, 0, 0 };
+	if ((int64_t)n->x * v.x + (int64_t)n->y * v.y + (int64_t)n->z * v.z < 0) {
+		n->x = -n->x;
+		n->y = -n->y;
+		n->z = -n->z;
+	}
+	if (has_point_light(&fr->shader))
+		p = frag_pos(fr, x, y, d);
+	pl_shade_point(&fr->shader, m, *n, v, p, out);
+}
+
+static inline int16_t to_q15(pl_q30 v)
+{
+	int64_t r = pl_rshr64(v, 15);
+	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
+}
+
+void pl_shade_fragment(const pl_frame *fr, const pl_material *m, int16_t n[3], int32_t x,
+                       int32_t y, pl_depth d, pl_c15 out[3])
+{
+	pl_nvec3 n30 = { n[0] * 32768, n[1] * 32768, n[2] * 32768 };
+	shade30(fr, m, &n30, x, y, d, out);
+	n[0] = to_q15(n30.x);
+	n[1] = to_q15(n30.y);
+	n[2] = to_q15(n30.z);
+}
+
+/* Shades the resolved fragments of the row into acc/cov. */
+static void shade_resolved(pl_frame *fr)
+{
+	pl_fragline *fl = fr->pipe.frags;
+	const pl_material *m = NULL;
+	uint32_t mid = 0;
+	int32_t x;
+	fr->pipe.resolved_shaded = 1;
+	if (!fl)
+		return;
+	for (x = 0; x < fr->width; x++) {
+		pl_c15 *c = fr->pipe.acc + 3 * x;
+		uint32_t id = fl->id[x];
+		if (!id)
+			continue;
+		if (fl->lit[x]) {
+			c[0] = fl->rgb[3 * x];
+			c[1] = fl->rgb[3 * x + 1];
+			c[2] = fl->rgb[3 * x + 2];
+		} else {
+			if (id != mid) {
+				m = pl_scene_material(fr->scene, id);
+				mid = id;
+			}
+			pl_shade_fragment(fr, m, fl->nrm + 3 * x, x, fr->pipe.y, fl->depth[x], c);
+		}
+		fr->pipe.cov[x] = PL_C_ONE;
+	}
+}
+
+/* The span's attributes at pixel offset i from x0. */
+static inline pl_depth span_z(const pl_span *sp, int32_t i)
+{
+	int64_t z;
+	if (sp->array & PL_SPAN_Z)
+		return sp->za[i];
+	if (!(sp->interp & PL_SPAN_Z))
+		return 0;
+	z = pl_asr64(sp->z + sp->dz * i, 16);
+	return (pl_depth)(z < 0 ? 0 : z > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : z);
+}
+
+static inline void span_nrm(const pl_span *sp, int32_t i, pl_nvec3 *n)
+{
+	if (sp->array & PL_SPAN_NRM) {
+		n->x = sp->na[3 * i];
+		n->y = sp->na[3 * i + 1];
+		n->z = sp->na[3 * i + 2];
+	} else {
+		pl_q30 u[3];
+		pl_normalize64_q30(sp->n[0] + (int64_t)sp->dn[0] * i, sp->n[1] + (int64_t)sp->dn[1] * i,
+		                   sp->n[2] + (int64_t)sp->dn[2] * i, u);
+		n->x = u[0];
+		n->y = u[1];
+		n->z = u[2];
+	}
+}
+
+static inline void span_rgb(const pl_span *sp, int32_t i, pl_c15 out[3])
+{
+	int c;
+	for (c = 0; c < 3; c++) {
+		int64_t v;
+		if (sp->array & PL_SPAN_RGB)
+			v = sp->rgba[3 * i + c];
+		else
+			v = pl_asr64((int64_t)sp->rgb[c] + (int64_t)sp->drgb[c] * i, 15);
+		out[c] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+	}
+}
+
+static inline pl_q30 span_cover(const pl_span *sp, int32_t i)
+{
+	if (sp->array & PL_SPAN_COVER)
+		return (pl_q30)sp->cova[i] << 15;
+	if (sp->interp & PL_SPAN_COVER)
+		return sp->cover;
+	return PL_Q30_ONE;
+}
+
+static inline void span_st(const pl_span *sp, int32_t i, pl_q30 st[2])
+{
+	if (sp->array & PL_SPAN_ST) {
+		st[0] = sp->sta[2 * i];
+		st[1] = sp->sta[2 * i + 1];
+	} else if (sp->interp & PL_SPAN_ST) {
+		st[0] = pl_sat32(sp->st[0] + (int64_t)sp->dst[0] * i, 0);
+		st[1] = pl_sat32(sp->st[1] + (int64_t)sp->dst[1] * i, 0);
+	} else {
+		st[0] = st[1] = 0;
+	}
+}
+
+/* Records a fragment in the fragment line (aux and depth). */
+static inline void put_frag(const pl_frame *fr, pl_fragline *fl, const pl_span *sp,
+                            int32_t x, int32_t i, pl_depth z, const pl_nvec3 *n)
+{
+	fl->depth[x] = z;
+	fl->id[x] = (uint16_t)sp->id;
+	if (n) {
+		fl->nrm[3 * x] = to_q15(n->x);
+		fl->nrm[3 * x + 1] = to_q15(n->y);
+		fl->nrm[3 * x + 2] = to_q15(n->z);
+	}
+	if (fl->st && fr->keep_st)
+		span_st(sp, i, fl->st + 2 * x);
+}
+
+/* Shaded colour of pixel x (offset i) of a span; n receives the facing normal
+** when the span has one. Returns 1 when n was set. */
+static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t i,
+                       pl_depth z, pl_nvec3 *n, pl_c15 c[3])
+{
+	int has_n = ((sp->interp | sp->array) & PL_SPAN_NRM) != 0;
+	if (has_n)
+		span_nrm(sp, i, n);
+	if ((sp->interp | sp->array) & PL_SPAN_RGB) {
+		span_rgb(sp, i, c);
+		if (has_n) {
+			pl_nvec3 v = pl_frame_view_dir(fr, x * PL_Q16_ONE + PL_Q16_ONE / 2,
+			                               fr->pipe.y * PL_Q16_ONE + PL_Q16_ONE / 2);
+			if ((int64_t)n->x * v.x + (int64_t)n->y * v.y + (int64_t)n->z * v.z < 0) {
+				n->x = -n->x;
+				n->y = -n->y;
+				n->z = -n->z;
+			}
+		}
+	} else if (has_n) {
+		shade30(fr, sp->mat, n, x, fr->pipe.y, z, c);
+	} else {
+		c[0] = c[1] = c[2] = 0;
+	}
+	return has_n;
+}
+
+void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
+{
+	int32_t x0 = sp->x0 < 0 ? 0 : sp->x0;
+	int32_t x1 = sp->x1 > fr->width ? fr->width : sp->x1;
+	pl_fragline *fl = fr->pipe.frags;
+	int32_t x;
+	unsigned attrs = sp->interp | sp->array;
+	if (x0 >= x1 || !sp->id)
+		return;
+	if ((mode == PL_PUT_OVER || mode == PL_PUT_ADD) && !fr->pipe.resolved_shaded)
+		shade_resolved(fr);
+	for (x = x0; x < x1; x++) {
+		int32_t i = x - sp->x0;
+		pl_depth z = span_z(sp, i);
+		pl_c15 c[3], *a = fr->pipe.acc + 3 * x;
+		pl_nvec3 n;
+		int has_n;
+		if (mode == PL_PUT_RESOLVE) {
+			if (!fl || z >= fl->depth[x])
+				continue;
+			fl->lit[x] = 0;
+			has_n = 0;
+			if (attrs & PL_SPAN_RGB) {
+				span_rgb(sp, i, fl->rgb + 3 * x);
+				fl->lit[x] = 1;
+			}
+			if (attrs & PL_SPAN_NRM) {
+				span_nrm(sp, i, &n);
+				has_n = 1;
+			}
+			put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
+			continue;
+		}
+		if (mode != PL_PUT_DIRECT && fl && fr->pipe.resolved_shaded && fl->id[x] &&
+		    z >= fl->depth[x] && mode == PL_PUT_OVER)
+			continue;   /* behind an opaque surface */
+		has_n = span_colour(fr, sp, x, i, z, &n, c);
+		if (mode == PL_PUT_DIRECT) {
+			a[0] = c[0];
+			a[1] = c[1];
+			a[2] = c[2];
+			fr->pipe.cov[x] = PL_C_ONE;
+			if (fl)
+				put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
+		} else {
+			/* alpha in Q15: coverage times opacity (OVER), or coverage (ADD) */
+			int64_t al = span_cover(sp, i) >> 15;
+			int k;
+			if (mode == PL_PUT_OVER)
+				al = (al * (PL_Q30_ONE - sp->mat->transmit)) >> 30;
+			for (k = 0; k < 3; k++) {
+				int64_t v = mode == PL_PUT_OVER
+				                ? (((int64_t)a[k] * (PL_C_ONE - al) + c[k] * al) >> 15)
+				                : a[k] + ((c[k] * al) >> 15);
+				a[k] = (pl_c15)(v > PL_C_ONE ? PL_C_ONE : v);
+			}
+			{
+				int64_t cv = mode == PL_PUT_OVER
+				                 ? fr->pipe.cov[x] + ((al * (PL_C_ONE - fr->pipe.cov[x])) >> 15)
+				                 : fr->pipe.cov[x] + al;
+				fr->pipe.cov[x] = (uint16_t)(cv > PL_C_ONE ? PL_C_ONE : cv);
+			}
+			/* the fragment line keeps the nearest surface for aux; OVER leaves the
+			** opaque depth in place so later (nearer) OVER spans still test
+			** against the opaque surface */
+			if (fl && (z < fl->depth[x] || !fl->id[x])) {
+				pl_depth keep = fl->depth[x];
+				put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
+				if (mode == PL_PUT_OVER && fl->id[x] && keep != PL_DEPTH_FAR)
+					fl->depth[x] = keep;
+			}
+		}
+	}
+}
+
+int pl_line_end(pl_frame *fr)
+{
+	const pl_port *port = fr->port;
+	int32_t x, w = fr->width, y = fr->pipe.y;
+	pl_c15 *acc = fr->pipe.acc;
+	const pl_c15 *bg = fr->opts->background;
+	uint8_t *out;
+	uint32_t covered = 0;
+	int err;
+	int32_t first;
+	if (!fr->pipe.resolved_shaded)
+		shade_resolved(fr);
+	for (x = 0; x < w; x++) {
+		uint32_t cv = fr->pipe.cov[x];
+		if (cv) {
+			covered++;
+			if (cv < PL_C_ONE) {
+				int k;
+				for (k = 0; k < 3; k++) {
+					uint32_t v = acc[3 * x + k] + (((PL_C_ONE - cv) * bg[k]) >> 15);
+					acc[3 * x + k] = (pl_c15)(v > PL_C_ONE ? PL_C_ONE : v);
+				}
+			}
+		} else {
+			acc[3 * x] = bg[0];
+			acc[3 * x + 1] = bg[1];
+			acc[3 * x + 2] = bg[2];
+		}
+	}
+	if (fr->stats)
+		fr->stats->covered += covered;
+	out = fr->pipe.out[fr->pipe.out_i];
+	if (fr->pipe.nout == 2) {
+		/* the other buffer may still be in flight: wait before reusing this one */
+		if (fr->pipe.emitted >= 2 && port->ops->sync && (err = port->ops->sync(port->ctx)))
+			return err;
+		fr->pipe.out_i ^= 1;
+	}
+	pl_pixel_pack_line(port->format, fr->dither, y, w, acc, fr->pipe.err, out);
+	if ((err = port->ops->line(port->ctx, y, out, fr->pipe.line_bytes)))
+		return err;
+	if (fr->opts->aux && fr->pipe.frags) {
+		pl_fragline *fl = fr->pipe.frags;
+		pl_aux_line al;
+		al.width = w;
+		al.id = fl->id;
+		al.nrm = fl->nrm;
+		al.depth = fl->depth;
+		al.st = fr->keep_st ? fl->st : NULL;
+		fr->opts->aux(fr->opts->aux_ctx, y, &al);
+	}
+	fr->pipe.emitted++;
+	fr->pipe.y = -1;
+	if (fr->stats)
+		fr->stats->lines++;
+	first = pl_order_first_field_rows(port->order, fr->height);
+	if (port->ops->field_end && (fr->pipe.emitted == first || fr->pipe.emitted == fr->height) &&
+	    (err = port->ops->field_end(port->ctx, fr->pipe.emitted == first ? 0 : 1)))
+		return err;
+	if (fr->opts->progress)
+		fr->opts->progress(fr->opts->progress_ctx, fr->pipe.emitted, fr->height);
+	return 0;
+}
