@@ -330,7 +330,7 @@ static void pack_rgb_diff(const uint32_t m[3], const unsigned sh[3], unsigned nb
 		for (c = 0; c < 3; c++) {
 			int32_t es;
 			uint32_t q = fs_step(clampc(rgb[c]) * m[c], carry[c] + e[c], m[c], &es);
-			fs_spread(e + c - 3, es, &a[c], &b[c], &carry[c]);
+			fs_spread(e - 3 + c, es, &a[c], &b[c], &carry[c]);
 			v |= q << sh[c];
 		}
 		if (nb == 1) {
@@ -342,8 +342,8 @@ static void pack_rgb_diff(const uint32_t m[3], const unsigned sh[3], unsigned nb
 		}
 	}
 	for (c = 0; c < 3; c++) {
-		e[c - 3] = (int16_t)a[c];
-		e[c] = (int16_t)b[c];
+		e[c] = (int16_t)b[c];          /* slot width (margin) */
+		(e - 3)[c] = (int16_t)a[c];    /* slot width - 1 */
 	}
 }
 
