@@ -1,15 +1,15 @@
 /* The string.h routines a freestanding image needs: GCC emits calls to memcpy,
 ** memmove and memset for struct copies and clears even with -ffreestanding, and
-** the core uses them and memcmp/strlen/strcmp. Deliberately byte-simple and
-** small; built with -fno-builtin -fno-tree-loop-distribute-patterns so the
-** compiler does not turn these loops back into calls to themselves.
+** the core uses them and memcmp/strlen/strcmp. Small: memcpy and memset move
+** aligned words (4 at a time), the rest goes byte by byte. Built with -fno-builtin
+** -fno-tree-loop-distribute-patterns so the compiler does not turn these loops
+** back into calls to themselves.
 ** (Debian's RV32 toolchain has no libc; the ARM image uses these too, so both
 ** targets run the same code.)
 */
 #include <stddef.h>
-#include <string.h>
-
 #include <stdint.h>
+#include "string.h"
 
 /* A word that may alias anything (the copy loops move any type). */
 typedef uint32_t __attribute__((may_alias)) word;
