@@ -70,6 +70,11 @@ typedef struct pl_render_opts {
 	uint32_t dice;                /* patches diced into dice x dice cells for polygon methods */
 	pl_q30 crease_cos;            /* cos of the crease angle for averaged vertex normals */
 	uint32_t aa;                  /* samples per pixel for antialiasing, 1 = off */
+	/* method knobs: 0 = the method's default */
+	uint32_t band;                /* warnock: lines per band (0 = the whole frame) */
+	pl_q16 tol_deg;               /* hybrid: bound on the normal error blending adds, degrees */
+	uint32_t blend_order;         /* blend/hybrid: order of the blending functions (1, 3, 5) */
+	uint32_t curves;              /* whitted: interior curves per patch and direction */
 	pl_aux_fn aux;                /* called with each line's fragments, or NULL */
 	void *aux_ctx;
 	int need_st;                  /* keep (s, t) per pixel for aux (analysis) */
@@ -87,6 +92,7 @@ typedef struct pl_stats {
 	uint32_t covered;             /* pixels with any primitive's coverage */
 	uint32_t lines;               /* lines emitted */
 	uint32_t coherent_lines;      /* scan-line methods: lines reusing the last visibility */
+	uint32_t fragments;           /* buffer methods: pixels rasterised before the depth test */
 	size_t arena_peak;            /* most arena bytes held at once */
 	size_t framebuffer;           /* bytes of frame or depth buffers the method allocated */
 	size_t arena_short;           /* on PL_ERR_NOMEM: bytes missing */

@@ -196,6 +196,8 @@ static void raster_tri(zbuf *zb, const tvert *v0, const tvert *v1, const tvert *
 			if (e[0] < 0 || e[1] < 0 || e[2] < 0 || (e[0] == 0 && !own[0]) ||
 			    (e[1] == 0 && !own[1]) || (e[2] == 0 && !own[2]))
 				continue;
+			if (zb->fr->stats)
+				zb->fr->stats->fragments++;
 			l[1] = ((e[1] >> sh) << 30) / (area >> sh);
 			l[2] = ((e[2] >> sh) << 30) / (area >> sh);
 			l[0] = PL_Q30_ONE - l[1] - l[2];

@@ -1,0 +1,32 @@
+#!/bin/sh
+# make bench: instructions per frame and per covered pixel (valgrind callgrind,
+# counting only inside pl_render: transform, dicing, visibility, shading, pixel
+# packing, emission into the memory port; no file parsing, no PNG writing).
+# Usage: tests/bench.sh BUILD_DIR [extra rows file]
+set -e
+B=${1:-build}
+R=$B/bin/plrender
+command -v valgrind >/dev/null || { echo "bench: valgrind is missing (sh .ci/deps.sh)"; exit 1; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+row() { # scene size algo shade [extra options]
+  scene=$1 size=$2 algo=$3 shade=$4; shift 4
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" --toggle-collect=pl_render \
+    "$R" $scene --size "$size" --algo "$algo" --shade "$shade" --stats --no-progress \
+    -o "$tmp/o.ppm" "$@" >/dev/null 2>"$tmp/err" || { echo "bench: $algo failed:"; tail -3 "$tmp/err"; exit 1; }
+  ir=$(sed -n 's/^summary: *//p' "$tmp/cg" | awk '{print $1}')
+  st=$(grep -E '^algo=' "$tmp/err" | tail -1)
+  cov=$(echo "$st" | sed -E 's/.*covered=([0-9]+).*/\1/')
+  ap=$(echo "$st" | sed -E 's/.*arena_peak=([0-9]+).*/\1/')
+  fb=$(echo "$st" | sed -E 's/.*framebuffer=([0-9]+).*/\1/')
+  name=$(basename "$scene" .bpt)
+  printf '| %-8s | %-7s | %-10s | %-7s | %-8s | %7s | %12s | %8s | %9s | %9s |\n' \
+    "$name" "$size" "$algo" "$shade" "$*" "$cov" "$ir" "$((ir / (cov > 0 ? cov : 1)))" "$ap" "$fb"
+}
+echo "| scene    | size    | algo       | shade   | options  | covered | instr/frame  | /pixel   | arena     | framebuf  |"
+echo "|----------|---------|------------|---------|----------|---------|--------------|----------|-----------|-----------|"
+for size in 320x240 640x480; do
+  for shade in flat gouraud phong exact; do
+    row teapot $size zbuffer $shade --dice 8
+  done
+  row teapot $size catmull exact
+done
