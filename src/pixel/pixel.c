@@ -12,6 +12,14 @@
 
 #define C_ONE 32768u
 
+/* The per-pixel helpers must be inlined into the per-line loops even at -Os
+** (arm-none-eabi-gcc -Os otherwise calls load_px() through the stack). */
+#if defined(__GNUC__)
+#define PX_INLINE static inline __attribute__((always_inline))
+#else
+#define PX_INLINE static inline
+#endif
+
 /* The 8x8 Bayer index matrix b(x, y) in 0..63, stored as the ordered-dither
 ** threshold 256 + 512 * b, i.e. (b + 1/2) / 64 of a quantisation step in Q15:
 ** its mean over the matrix is exactly 1/2, the rounding threshold of NONE. */
@@ -107,21 +115,47 @@ pl_dither pl_dither_resolve(pl_format f, pl_dither d)
 
 /* ---- packing ------------------------------------------------------------- */
 
-static inline uint32_t clampc(pl_c15 v)
+PX_INLINE uint32_t clampc(uint32_t v)
 {
-	uint32_t c = v;
-	return c > C_ONE ? C_ONE : c;
+	return v > C_ONE ? C_ONE : v;
+}
+
+/* Loads channels ro, 1, bo of pixel p clamped to C_ONE (ro, bo = 0, 2 keeps R, G,
+** B; 2, 0 swaps R and B). One test in the common case: r | g | b exceeds C_ONE
+** whenever a channel does (and sometimes when none does, e.g. 32768 | 1, where
+** clamping changes nothing). */
+PX_INLINE void load_px(const pl_c15 *p, unsigned ro, unsigned bo,
+                           uint32_t *r, uint32_t *g, uint32_t *b)
+{
+	uint32_t vr = p[ro], vg = p[1], vb = p[bo];
+
+	if ((vr | vg | vb) > C_ONE) {
+		vr = clampc(vr);
+		vg = clampc(vg);
+		vb = clampc(vb);
+	}
+	*r = vr;
+	*g = vg;
+	*b = vb;
 }
 
 /* BT.601 luma in Q15 of clamped channels (weights sum to 32768, so a gray
 ** r = g = b gives exactly r). */
-static inline uint32_t luma15(const pl_c15 *p)
+PX_INLINE uint32_t luma15(uint32_t r, uint32_t g, uint32_t b)
 {
-	return (9798u * clampc(p[0]) + 19235u * clampc(p[1]) + 3735u * clampc(p[2]) + 16384u) >> 15;
+	return (9798u * r + 19235u * g + 3735u * b + 16384u) >> 15;
+}
+
+PX_INLINE uint32_t luma_px(const pl_c15 *p)
+{
+	uint32_t r, g, b;
+
+	load_px(p, 0, 2, &r, &g, &b);
+	return luma15(r, g, b);
 }
 
 /* q = floor((v * m + t) / 2^15), v <= 32768, t < 32768: q in [0, m]. */
-static inline uint32_t quant(uint32_t v, uint32_t m, uint32_t t)
+PX_INLINE uint32_t quant(uint32_t v, uint32_t m, uint32_t t)
 {
 	return (v * m + t) >> 15;
 }
@@ -136,7 +170,7 @@ static void pack_gray_thr(unsigned bits, const uint16_t *tr, int32_t w,
 	int32_t x;
 
 	for (x = 0; x < w; x++, rgb += 3) {
-		acc = (acc << bits) | quant(luma15(rgb), m, tr[x & 7]);
+		acc = (acc << bits) | quant(luma_px(rgb), m, tr[x & 7]);
 		n += bits;
 		if (n == 8) {
 			*out++ = (uint8_t)acc;
@@ -153,57 +187,62 @@ static void pack_332_thr(const uint16_t *tr, int32_t w, const pl_c15 *rgb, uint8
 	int32_t x;
 
 	for (x = 0; x < w; x++, rgb += 3) {
-		uint32_t t = tr[x & 7];
-		out[x] = (uint8_t)(quant(clampc(rgb[0]), 7, t) << 5 | quant(clampc(rgb[1]), 7, t) << 2
-		                   | quant(clampc(rgb[2]), 3, t));
+		uint32_t t = tr[x & 7], r, g, b;
+		load_px(rgb, 0, 2, &r, &g, &b);
+		out[x] = (uint8_t)(quant(r, 7, t) << 5 | quant(g, 7, t) << 2 | quant(b, 3, t));
 	}
 }
 
-/* rgb565 family: R at bit rs, B at bit bs (11 / 0), G at 5; the word's low byte
-** goes to offset lo (0 little-endian, 1 big-endian) of each pixel's 2 bytes. */
-static void pack_565_thr(unsigned rs, unsigned bs, unsigned lo, const uint16_t *tr,
+/* rgb565 family: the word is c0 << 11 | G << 5 | c2 with c0 = channel ro and
+** c2 = channel bo (R, B for rgb565; B, R for bgr565); its low byte goes to
+** offset lo (0 little-endian, 1 big-endian) of each pixel's 2 bytes. */
+static void pack_565_thr(unsigned ro, unsigned bo, unsigned lo, const uint16_t *tr,
                          int32_t w, const pl_c15 *rgb, uint8_t *out)
 {
-	uint8_t *o0 = out + lo, *o1 = out + (lo ^ 1u);
+	unsigned hi = lo ^ 1u;
 	int32_t x;
 
-	for (x = 0; x < w; x++, rgb += 3) {
-		uint32_t t = tr[x & 7];
-		uint32_t v = quant(clampc(rgb[0]), 31, t) << rs | quant(clampc(rgb[1]), 63, t) << 5
-		             | quant(clampc(rgb[2]), 31, t) << bs;
-		o0[2 * x] = (uint8_t)v;
-		o1[2 * x] = (uint8_t)(v >> 8);
+	for (x = 0; x < w; x++, rgb += 3, out += 2) {
+		uint32_t t = tr[x & 7], c0, g, c2, v;
+		load_px(rgb, ro, bo, &c0, &g, &c2);
+		v = quant(c0, 31, t) << 11 | quant(g, 63, t) << 5 | quant(c2, 31, t);
+		out[lo] = (uint8_t)v;
+		out[hi] = (uint8_t)(v >> 8);
 	}
 }
 
-/* 8 bits a channel, rounded to nearest. */
-static inline uint8_t q8(pl_c15 v)
+/* 8 bits a channel (clamped input), rounded to nearest. */
+PX_INLINE uint8_t q8(uint32_t v)
 {
-	return (uint8_t)((clampc(v) * 255u + 16384u) >> 15);
+	return (uint8_t)((v * 255u + 16384u) >> 15);
 }
 
-/* rgb888 / bgr888: R to byte ro, G to 1, B to bo. */
+/* rgb888 / bgr888: bytes channel ro, G, channel bo. */
 static void pack_888(unsigned ro, unsigned bo, int32_t w, const pl_c15 *rgb, uint8_t *out)
 {
 	const pl_c15 *end = rgb + 3 * (size_t)w;
 
 	for (; rgb < end; rgb += 3, out += 3) {
-		out[ro] = q8(rgb[0]);
-		out[1] = q8(rgb[1]);
-		out[bo] = q8(rgb[2]);
+		uint32_t c0, g, c2;
+		load_px(rgb, ro, bo, &c0, &g, &c2);
+		out[0] = q8(c0);
+		out[1] = q8(g);
+		out[2] = q8(c2);
 	}
 }
 
-/* xrgb8888 / xbgr8888 (little-endian words): R to byte ro, G to 1, B to bo,
-** X = 0xFF to byte 3. */
+/* xrgb8888 / xbgr8888 (little-endian words): bytes channel ro, G, channel bo,
+** X = 0xFF. */
 static void pack_8888(unsigned ro, unsigned bo, int32_t w, const pl_c15 *rgb, uint8_t *out)
 {
 	const pl_c15 *end = rgb + 3 * (size_t)w;
 
 	for (; rgb < end; rgb += 3, out += 4) {
-		out[ro] = q8(rgb[0]);
-		out[1] = q8(rgb[1]);
-		out[bo] = q8(rgb[2]);
+		uint32_t c0, g, c2;
+		load_px(rgb, ro, bo, &c0, &g, &c2);
+		out[0] = q8(c0);
+		out[1] = q8(g);
+		out[2] = q8(c2);
 		out[3] = 0xFF;
 	}
 }
@@ -212,17 +251,14 @@ static void pack_8888(unsigned ro, unsigned bo, int32_t w, const pl_c15 *rgb, ui
 ** weights 219 * (0.299, 0.587, 0.114) * 2^8 on Q15 channels; chroma weights
 ** 224 * (...) * 2^7 on the sum of a pair's Q15 channels. The offsets (16 or 128,
 ** plus 1/2 for rounding) keep every sum non-negative and below 2^31. */
-static inline uint8_t yuv_y(const pl_c15 *p)
+PX_INLINE uint8_t yuv_y(uint32_t r, uint32_t g, uint32_t b)
 {
-	return (uint8_t)((16763u * clampc(p[0]) + 32910u * clampc(p[1]) + 6391u * clampc(p[2])
-	                  + (16u << 23) + (1u << 22)) >> 23);
+	return (uint8_t)((16763u * r + 32910u * g + 6391u * b + (16u << 23) + (1u << 22)) >> 23);
 }
 
-static inline void yuv_uv(const pl_c15 *p0, const pl_c15 *p1, uint8_t *u, uint8_t *v)
+/* r, g, b: sums of two clamped pixels (0 .. 65536). */
+PX_INLINE void yuv_uv(uint32_t r, uint32_t g, uint32_t b, uint8_t *u, uint8_t *v)
 {
-	uint32_t r = clampc(p0[0]) + clampc(p1[0]);
-	uint32_t g = clampc(p0[1]) + clampc(p1[1]);
-	uint32_t b = clampc(p0[2]) + clampc(p1[2]);
 	const uint32_t off = (128u << 23) + (1u << 22);
 
 	*u = (uint8_t)((off + 14336u * b - 4838u * r - 9498u * g) >> 23);
@@ -234,16 +270,20 @@ static inline void yuv_uv(const pl_c15 *p0, const pl_c15 *p1, uint8_t *u, uint8_
 static void pack_yuv(unsigned yo, unsigned uo, unsigned vo, int32_t w,
                      const pl_c15 *rgb, uint8_t *out)
 {
+	uint32_t r0, g0, b0, r1, g1, b1;
 	int32_t x;
 
 	for (x = 0; x + 1 < w; x += 2, rgb += 6, out += 4) {
-		out[yo] = yuv_y(rgb);
-		out[yo + 2] = yuv_y(rgb + 3);
-		yuv_uv(rgb, rgb + 3, &out[uo], &out[vo]);
+		load_px(rgb, 0, 2, &r0, &g0, &b0);
+		load_px(rgb + 3, 0, 2, &r1, &g1, &b1);
+		out[yo] = yuv_y(r0, g0, b0);
+		out[yo + 2] = yuv_y(r1, g1, b1);
+		yuv_uv(r0 + r1, g0 + g1, b0 + b1, &out[uo], &out[vo]);
 	}
 	if (x < w) {
-		out[yo] = out[yo + 2] = yuv_y(rgb);
-		yuv_uv(rgb, rgb, &out[uo], &out[vo]);
+		load_px(rgb, 0, 2, &r0, &g0, &b0);
+		out[yo] = out[yo + 2] = yuv_y(r0, g0, b0);
+		yuv_uv(2 * r0, 2 * g0, 2 * b0, &out[uo], &out[vo]);
 	}
 }
 
@@ -256,7 +296,7 @@ static void pack_yuv(unsigned yo, unsigned uo, unsigned vo, int32_t w,
 ** again in Q15 steps, with no division. With zeroed err at the start of a
 ** field the error stays within [-2^14, 2^14] without the clamp (incoming error
 ** is a weighted mean of 16 * es), so the clamp changes nothing for valid state. */
-static inline uint32_t fs_step(uint32_t vm, int32_t in, uint32_t m, int32_t *es)
+PX_INLINE uint32_t fs_step(uint32_t vm, int32_t in, uint32_t m, int32_t *es)
 {
 	int32_t u = (int32_t)vm + in, e;
 	uint32_t q;
@@ -282,7 +322,7 @@ static inline uint32_t fs_step(uint32_t vm, int32_t in, uint32_t m, int32_t *es)
 
 /* Writes the error of slot x - 1 (now complete) and moves the running sums on:
 ** a = partial sum for slot x (1 es[x-1] + 5 es[x] after this), b = for slot x + 1. */
-static inline void fs_spread(int16_t *slot_prev, int32_t es, int32_t *a, int32_t *b, int32_t *carry)
+PX_INLINE void fs_spread(int16_t *slot_prev, int32_t es, int32_t *a, int32_t *b, int32_t *carry)
 {
 	*slot_prev = (int16_t)(*a + 3 * es);
 	*a = *b + 5 * es;
@@ -300,7 +340,7 @@ static void pack_gray_diff(unsigned bits, int32_t w, const pl_c15 *rgb, int16_t 
 
 	for (x = 0; x < w; x++, rgb += 3, e += 3) {
 		int32_t es;
-		uint32_t q = fs_step(luma15(rgb) * m, carry + e[0], m, &es);
+		uint32_t q = fs_step(luma_px(rgb) * m, carry + e[0], m, &es);
 		fs_spread(e - 3, es, &a, &b, &carry);
 		acc = (acc << bits) | q;
 		n += bits;
@@ -326,10 +366,11 @@ static void pack_rgb_diff(const uint32_t m[3], const unsigned sh[3], unsigned nb
 	unsigned c;
 
 	for (x = 0; x < w; x++, rgb += 3, e += 3) {
-		uint32_t v = 0;
+		uint32_t v = 0, px[3];
+		load_px(rgb, 0, 2, &px[0], &px[1], &px[2]);
 		for (c = 0; c < 3; c++) {
 			int32_t es;
-			uint32_t q = fs_step(clampc(rgb[c]) * m[c], carry[c] + e[c], m[c], &es);
+			uint32_t q = fs_step(px[c] * m[c], carry[c] + e[c], m[c], &es);
 			fs_spread(e - 3 + c, es, &a[c], &b[c], &carry[c]);
 			v |= q << sh[c];
 		}
@@ -381,9 +422,9 @@ void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
 	case PL_FMT_GRAY4: pack_gray_thr(4, tr, width, rgb, out); break;
 	case PL_FMT_GRAY8: pack_gray_thr(8, tr, width, rgb, out); break;
 	case PL_FMT_RGB332: pack_332_thr(tr, width, rgb, out); break;
-	case PL_FMT_RGB565: pack_565_thr(11, 0, 0, tr, width, rgb, out); break;
-	case PL_FMT_BGR565: pack_565_thr(0, 11, 0, tr, width, rgb, out); break;
-	case PL_FMT_RGB565BE: pack_565_thr(11, 0, 1, tr, width, rgb, out); break;
+	case PL_FMT_RGB565: pack_565_thr(0, 2, 0, tr, width, rgb, out); break;
+	case PL_FMT_BGR565: pack_565_thr(2, 0, 0, tr, width, rgb, out); break;
+	case PL_FMT_RGB565BE: pack_565_thr(0, 2, 1, tr, width, rgb, out); break;
 	case PL_FMT_RGB888: pack_888(0, 2, width, rgb, out); break;
 	case PL_FMT_BGR888: pack_888(2, 0, width, rgb, out); break;
 	case PL_FMT_XRGB8888: pack_8888(2, 0, width, rgb, out); break;
