@@ -287,13 +287,14 @@ static void pack_yuv(unsigned yo, unsigned uo, unsigned vo, int32_t w,
 	}
 }
 
-/* One Floyd-Steinberg step of one channel. vm = v * m (v clamped, Q15 steps),
-** in = error carried into this pixel (Q15 steps: 7/16 from the left neighbour
-** plus the err entry). Returns q in [0, m] and the error e = vm + in - q * 2^15,
+/* One Floyd-Steinberg step of one channel; values in units of 2^-15 of one
+** quantisation step. vm = v * m (v clamped), in = error carried into this pixel
+** (7/16 from the left neighbour plus the err entry). Returns q in [0, m] and the
+** error e = vm + in - q * 2^15,
 ** clamped to [-2^14, 2^14] (it only ever needs clamping where q saturates at 0
 ** or m with corrupted or extreme carried error), as es = round(e / 16) in
 ** [-1024, 1024]: the carried weights are then 7, 3, 5, 1 times es, which are
-** again in Q15 steps, with no division. With zeroed err at the start of a
+** again in 2^-15 steps, with no division. With zeroed err at the start of a
 ** field the error stays within [-2^14, 2^14] without the clamp (incoming error
 ** is a weighted mean of 16 * es), so the clamp changes nothing for valid state. */
 PX_INLINE uint32_t fs_step(uint32_t vm, int32_t in, uint32_t m, int32_t *es)
