@@ -9,8 +9,18 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include <string.h>
 #include "patchline.h"
+
+#if defined(__STDC_HOSTED__) && __STDC_HOSTED__
+#include <string.h>
+#else
+/* Freestanding builds (the RV32 toolchain has no libc headers): the core uses
+** only these three, and a firmware image supplies them (compilers emit memset and
+** memcpy calls for struct copies anyway). */
+void *memset(void *s, int c, size_t n);
+void *memcpy(void *restrict d, const void *restrict s, size_t n);
+int strcmp(const char *a, const char *b);
+#endif
 
 #if defined(__GNUC__)
 #pragma GCC poison float double
