@@ -51,9 +51,11 @@ typedef struct pl_port {
 	unsigned line_buffers;        /* 1 (default, 0 also means 1) or 2 */
 } pl_port;
 
-/* The k-th emitted row (k in [0, height)) of `order`. */
+/* The k-th emitted row (k in [0, height)) of `order`; -1 for k outside that
+** range; an unknown order counts as raster. */
 int32_t pl_order_row(pl_order order, int32_t height, int32_t k);
-/* How many rows the first field of `order` has (height for raster). */
+/* How many rows the first field of `order` has (height for raster; 0 for a
+** bottom-first frame one row high, whose only row is in the second field). */
 int32_t pl_order_first_field_rows(pl_order order, int32_t height);
 
 #endif
