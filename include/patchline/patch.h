@@ -8,8 +8,15 @@
 ** s-tangents, twists). The scene keeps patches in Bezier form; Coons input is
 ** converted on load with pl_patch_from_coons().
 **
-** Parameters s, t are Q2.30 in [0, 1]. Derivatives are with respect to the
-** parameters, in Q16.16 working units per unit parameter.
+** Parameters s, t are Q2.30 in [0, 1]; values outside are clamped to [0, 1].
+** Derivatives are with respect to the parameters, in Q16.16 working units per unit
+** parameter. Everything is integer arithmetic with 64-bit intermediates; no input
+** gives undefined behaviour (results that do not fit saturate).
+**
+** Accuracy (measured by tests/test_patch.c against double precision): values
+** within 1 LSB, derivatives within about 1 LSB of the exact result, for control
+** points within +-64 units; larger patches lose precision in proportion (the
+** evaluator keeps 2^63 headroom adaptively). Normals: see pl_patch_normal().
 */
 #ifndef PATCHLINE_PATCH_H
 #define PATCHLINE_PATCH_H
@@ -37,34 +44,63 @@ void pl_cubic_split(const pl_vec3 b[4], pl_q30 s, pl_vec3 left[4], pl_vec3 right
 /* --- bicubic patches (Appendices B, C) --- */
 
 /* A surface point with its partial derivatives. d[i][j] = d^(i+j) Q / ds^i dt^j;
-** only entries with i + j <= order are computed (the rest are left untouched). */
+** only entries with i + j <= order are computed (the rest are left untouched).
+** s, t (clamped) and order record where and how far the point was evaluated;
+** pl_patch_point_normal() reads them (set them when filling d by hand). */
 typedef struct pl_patch_point {
 	pl_vec3 d[4][4];
+	pl_q30 s, t;
+	unsigned order;
 } pl_patch_point;
 
-/* Evaluates the patch at (s, t) up to the given total derivative order (0..3;
-** 2 for curvature, 3 for eq. 6.2's fifth-order blending). */
+/* Evaluates the patch at (s, t) up to the given total derivative order (0..3,
+** larger is taken as 3; 2 for curvature, 3 for eq. 6.2's fifth-order blending).
+** Each output is rounded to nearest and saturated. */
 void pl_patch_eval(const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order, pl_patch_point *out);
 
-/* Unit surface normal (dQ/ds x dQ/dt normalised) at (s, t). Where the cross product
-** vanishes (a collapsed edge or corner, as at the teapot's lid knob and bottom) the
-** limit is used: the normal of the nearest non-degenerate direction, found from the
-** second derivatives. Returns 0, or -1 only for a patch that is degenerate
-** everywhere around (s, t) (a point or a curve); n is then (0, 0, 0). */
+/* Unit surface normal at (s, t): the direction of dQ/ds x dQ/dt as is (Newell's
+** teapot patches make it point inwards; callers turn normals towards the viewer).
+** The tangents are formed in 64 bits with about 30 significant bits each, so the
+** direction is accurate (~2^-28) even where they are tiny. Where the cross product
+** vanishes the continuous limit is returned, with the orientation of dQ/ds x dQ/dt
+** just inside the patch:
+**  - an edge collapsed to one point (a whole row or column of control points
+**    equal, as at the teapot's lid knob and bottom): there dQ/dt = s W (row 0)
+**    and the normal is dQ/ds x W, evaluated exactly (the factor s is divided out
+**    of the Bernstein sum), so points at and near the edge are equally precise;
+**  - any other singular point: the first non-vanishing term of the Taylor
+**    expansion of dQ/ds x dQ/dt along the parameter direction towards the patch
+**    centre (second, then third derivatives; L'Hopital).
+** Returns 0, or -1 only for a patch that is degenerate everywhere around (s, t)
+** (a point or a curve); n is then (0, 0, 0). */
 int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n);
 
-/* The same from an evaluated point (order >= 1, and 2 for the degenerate limit). */
+/* The same from an evaluated point (order >= 1, and >= 2 for the degenerate limit,
+** 3 for second-order singular points). Cheaper but only as precise as the Q16.16
+** derivatives: where |dQ/ds x dQ/dt| is within 2^10 of its rounding noise (tangents
+** of a few LSB, i.e. within ~2^-11 in parameter of a collapsed edge) and the Taylor
+** term predicts a degenerate place nearby, it returns that limit; the error there
+** is up to ~1e-3 rad. Use pl_patch_normal() where that matters. */
 int pl_patch_point_normal(const pl_patch_point *pt, pl_nvec3 *n);
 
-/* Coons [P] to Bezier [B] (eq. C.7, B = [A][P][A]^T) and back (eq. C.8), rounded. */
+/* Coons [P] to Bezier [B] (eq. C.7, B = [A][P][A]^T) and back (eq. C.8). The first
+** is formed exactly (9 B in 64 bits) and rounded once, error <= 0.5 LSB; the second
+** is exact (integer [A]^-1), saturating. Bezier -> Coons -> Bezier is exact; Coons ->
+** Bezier -> Coons changes tangents by <= 1 LSB and twists by <= 13 LSB (exact when
+** tangents are multiples of 3 LSB and twists of 9 LSB). */
 void pl_patch_from_coons(const pl_coons *c, pl_patch *b);
 void pl_patch_to_coons(const pl_patch *b, pl_coons *c);
 
-/* De Casteljau subdivision along s (at s0) or along t (at t0). */
+/* De Casteljau subdivision along s (at s0) or along t (at t0): lo covers [0, s0],
+** hi [s0, 1]. Each new control point is one rounded Bernstein blend of the
+** originals (error <= 0.5 LSB + 2^-25 relative); the shared border is computed once
+** and is identical in lo and hi. p may alias lo or hi. */
 void pl_patch_split_s(const pl_patch *p, pl_q30 s0, pl_patch *lo, pl_patch *hi);
 void pl_patch_split_t(const pl_patch *p, pl_q30 t0, pl_patch *lo, pl_patch *hi);
 /* Split at 1/2 in both directions: q[0] = [0,.5]x[0,.5], q[1] = [.5,1]x[0,.5],
-** q[2] = [0,.5]x[.5,1], q[3] = [.5,1]x[.5,1] (s first). Exact halving. */
+** q[2] = [0,.5]x[.5,1], q[3] = [.5,1]x[.5,1] (s first). Exact halving: every
+** point is an exact integer combination / 64, rounded once (<= 0.5 LSB), so shared
+** borders of the pieces are identical. */
 void pl_patch_split4(const pl_patch *p, pl_patch q[4]);
 
 /* Axis-aligned bounds of the convex hull of the control points (contains the patch). */
