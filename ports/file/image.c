@@ -414,7 +414,7 @@ int pl_file_read_pnm(const char *path, pl_file_pnm *img, pl_file_msg *msg)
 		return pl_file_fail(msg, PL_ERR_NOMEM, "%s: out of memory", path);
 	}
 	for (k = 0; k < count; k++)
-		img->v[k] = maxval > 255 ? (uint16_t)(b[i + 2 * k] << 8 | b[i + 2 * k + 1]) : b[i + k];
+		img->v[k] = (uint16_t)(maxval > 255 ? (unsigned)b[i + 2 * k] << 8 | b[i + 2 * k + 1] : b[i + k]);
 	img->w = (int32_t)w;
 	img->h = (int32_t)h;
 	img->channels = ch;
