@@ -124,7 +124,7 @@ static int parse_mtl(pl_file_scene *fs, pl_text *t)
 	const char *s, *e, *p, *ts, *te;
 	dmat d;
 	int have = 0, err;
-	unsigned got;
+	unsigned got = 0;
 	double v[3];
 	memset(&d, 0, sizeof d);
 	while (pl_text_line(t, &s, &e)) {
