@@ -290,10 +290,10 @@ static int normal_taylor(const pl_patch_point *pt, int force, pl_nvec3 *n)
 			if (max64(n2) > noise)
 				return unit64(n2, n);
 		}
-		if (max64(n1))
+		if (!force && max64(n1))
 			return unit64(n1, n);
 	}
-	if (max64(n0))
+	if (!force && max64(n0))
 		return unit64(n0, n);
 	set_zero(n);
 	return -1;
@@ -376,13 +376,13 @@ static pl_v64 tangent(const pl_patch *p, int transposed, const int32_t along[4],
 	return acc;
 }
 
-int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n)
+/* The normal from the high-precision tangents (deflated at collapsed edges f).
+** Returns -1 where their cross product is zero or rounding noise. */
+static int tangent_normal(const pl_patch *p, unsigned f, pl_q30 s, pl_q30 t, pl_nvec3 *n)
 {
 	pl_bern ws, wt;
 	int64_t wa[4];
-	unsigned f = collapsed(p);
 	pl_v64 qs, qt, nn;
-	pl_patch_point pt;
 	pl_bern_init(&ws, s);
 	pl_bern_init(&wt, t);
 	/* dQ/dt = 3 sum_a B_a(s) R_a(t): rows 0 / 3 collapsed give R_0 / R_3 == 0 */
@@ -398,8 +398,30 @@ int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n)
 	** product is rounding noise (or zero): a singular point */
 	if (max64(nn) > (max64(qs) * max64(qt)) >> 26)
 		return unit64(nn, n);
+	return -1;
+}
+
+int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n)
+{
+	unsigned f = collapsed(p), k;
+	pl_patch_point pt;
+	s = pl_bern_clamp(s);
+	t = pl_bern_clamp(t);
+	if (tangent_normal(p, f, s, t, n) == 0)
+		return 0;
 	pl_patch_eval(p, s, t, 3, &pt);
-	return normal_taylor(&pt, 1, n);
+	if (normal_taylor(&pt, 1, n) == 0)
+		return 0;
+	/* a singular point of higher order (e.g. two rows collapsed into one apex):
+	** the normal a little way towards the centre (2^-16, 2^-8, 2^-4 of the way) */
+	for (k = 16; k >= 4; k /= 2) {
+		pl_q30 s1 = s + (pl_q30)pl_rshr64((int64_t)(PL_Q30_ONE / 2) - s, k);
+		pl_q30 t1 = t + (pl_q30)pl_rshr64((int64_t)(PL_Q30_ONE / 2) - t, k);
+		if (tangent_normal(p, f, s1, t1, n) == 0)
+			return 0;
+	}
+	set_zero(n);
+	return -1;
 }
 
 /* ---- Coons <-> Bezier (Appendix C) ------------------------------------------------ */
