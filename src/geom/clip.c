@@ -155,8 +155,9 @@ int pl_clip_polygon(const pl_camera *c, const pl_clip_vert *in, int n, int nattr
 		src = dst;
 		clipped = 1;
 	}
-	if (src != out)
-		memmove(out, src, (size_t)n * sizeof *out);
+	if (src != out)   /* src is in or tmp here; out may be in itself */
+		for (i = 0; i < n; i++)
+			out[i] = src[i];
 	if (clipped)
 		for (i = 0; i < n; i++)
 			fixup(c, &out[i]);
