@@ -162,3 +162,74 @@ install: $(LIB) $(FILELIB) $(BUILD)/bin/plrender
 
 clean:
 	rm -rf build
+
+# ---- ports (issue 5) ------------------------------------------------------------
+# Linux device ports (ports/fbdev, v4l2, gud, spi, open.c) in libplports.a, the
+# fbdemo program, the ports' host tests (tests/test_ports_*.c) and the VM test
+# against the kernel's own drivers (tests/vm/, see tests/vm/run.sh). Needs
+# libusb-1.0-0-dev, liblz4-dev and libgpiod-dev (v1); vm-test also installs what
+# it misses.
+PORTS_SRC   := $(sort $(wildcard ports/fbdev/*.c ports/v4l2/*.c ports/gud/*.c ports/spi/*.c ports/open.c))
+PORTS_OBJ   := $(PORTS_SRC:%.c=$(BUILD)/obj/%.o)
+PORTSLIB    := $(BUILD)/libplports.a
+USB_CFLAGS  := $(shell pkg-config --cflags libusb-1.0 2>/dev/null || echo -I/usr/include/libusb-1.0)
+PORTS_LIBS  := $(if $(wildcard ports/gud/*.c),-lusb-1.0 -llz4) $(if $(wildcard ports/spi/*.c),-lgpiod) -lpthread
+FBDEMO      := $(BUILD)/bin/fbdemo
+FBDEMO_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/fbdemo/*.c)))
+VM_DIR      := $(BUILD)/vm
+VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c)
+VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c $(sort $(wildcard tests/vm/t_*.c)))
+VM_BINS     := $(VM_DIR)/bin/plvm $(VM_DIR)/bin/vmhost \
+               $(if $(wildcard tests/vm/plvm_usb.c),$(VM_DIR)/bin/plvm-usb) \
+               $(if $(wildcard tests/vm/gudev.c),$(VM_DIR)/bin/gudev)
+
+.PHONY: ports vm-test vm-bins
+all: $(PORTSLIB) $(if $(FBDEMO_OBJ),$(FBDEMO))
+ports: $(PORTSLIB)
+
+# ports/<port>/*.c (the mem and file rules above are more specific and win).
+$(BUILD)/obj/ports/%.o: ports/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(USB_CFLAGS) $(CFLAGS_CORE) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/tests/vm/%.o: tests/vm/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests -Iports $(USB_CFLAGS) $(CFLAGS_HOST) -MMD -MP -c $< -o $@
+
+$(PORTSLIB): $(PORTS_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(FBDEMO): $(FBDEMO_OBJ) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(SAN) $^ $(HOST_LIBS) $(PORTS_LIBS) -o $@
+
+# Host tests of the ports link the port library too.
+$(BUILD)/tests/test_ports_%: $(BUILD)/obj/tests/test_ports_%.o $(TCOM_OBJ) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(SAN) $^ $(HOST_LIBS) $(PORTS_LIBS) -o $@
+
+# Guest programs: static, except the libusb one (libusb-1.0.a needs libudev.a,
+# which Debian does not ship); initramfs.sh copies its libraries.
+$(VM_DIR)/bin/plvm: $(VM_PLVM_OBJ) $(VM_COMMON) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -static $^ $(if $(wildcard ports/spi/*.c),-lgpiod) $(if $(wildcard ports/gud/*.c),-llz4) -lpthread -lm -o $@
+
+$(VM_DIR)/bin/plvm-usb: $(BUILD)/obj/tests/vm/plvm_usb.o $(VM_COMMON) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $^ $(PORTS_LIBS) -lm -o $@
+
+$(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o $(VM_COMMON) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -static $^ -llz4 -lpthread -lm -o $@
+
+$(VM_DIR)/bin/vmhost: $(BUILD)/obj/tests/vm/vmhost.o $(VM_COMMON) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $^ $(HOST_LIBS) -o $@
+
+vm-bins: $(VM_BINS)
+
+# Boots Debian's kernel in QEMU (TCG) and tests every port against real drivers;
+# ends with "vm-test: fbdev=... v4l2=... usb=... gpio=... spi=..." (see tests/vm/).
+vm-test: $(VM_BINS)
+	@bash tests/vm/run.sh $(BUILD)

@@ -1,0 +1,77 @@
+# The test plan inside the VM (busybox sh), one phase per boot:
+#   main  vesafb 24 bpp (vga=0x315), then bochs-drm 32 bpp, vfb, V4L2 (vivid),
+#         USB (dummy_hcd + FunctionFS, the kernel's gud driver, the libusb host),
+#         GPIO (gpio-mockup) and the SPI panel model
+#   fb16  vesafb 16 bpp (vga=0x317)
+# Each plvm run ends with "RESULT port PASS|FAIL" to the host; a run that dies
+# without one is reported here.
+
+phase=$(sed -n 's/.*plvm\.phase=\([a-z0-9]*\).*/\1/p' /proc/cmdline)
+
+# load MODULE [PARAMS]: insmod its dependencies (in order), then it.
+load() {
+	m=$1; shift
+	for d in $(cat /plvm/mods/$m.dep); do
+		[ -d /sys/module/$d ] && continue
+		if [ "$d" = "$m" ]; then insmod /plvm/mods/$d.ko "$@" || return 1
+		else insmod /plvm/mods/$d.ko || return 1; fi
+	done
+}
+
+# The frame-buffer console draws over pictures: unbind it from the VTs.
+unbind_fbcon() {
+	for v in /sys/class/vtconsole/vtcon*; do
+		grep -q 'frame buffer' $v/name 2>/dev/null && echo 0 > $v/bind
+	done
+}
+
+wait_for() {   # wait_for PATH [tenths]
+	n=${2:-50}
+	while [ ! -e "$1" ] && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
+	[ -e "$1" ]
+}
+
+# fb_named NAME-PATTERN: the /dev/fbN whose driver name matches.
+fb_named() {
+	for f in /sys/class/graphics/fb*; do
+		grep -q "$1" $f/name 2>/dev/null && { echo /dev/$(basename $f); return 0; }
+	done
+	return 1
+}
+
+run() {   # run PORT CMD ARGS...: a plvm run; a crash counts as a failure
+	plvm "$@"
+	rc=$?
+	[ $rc -gt 1 ] && plvm say "RESULT $1 FAIL plvm $2 exited with status $rc"
+	return 0
+}
+
+t() { plvm say "LOG phase $phase: $* at $(cut -d' ' -f1 /proc/uptime) s"; }
+
+case $phase in
+main)
+	unbind_fbcon
+	t "vesafb 24 bpp"
+	run fbdev fbdev-screen vesa24 /dev/fb0 bgr888
+
+	t "bochs-drm"
+	load bochs || plvm say "RESULT fbdev FAIL insmod bochs"
+	wait_for /sys/class/graphics/fb0
+	unbind_fbcon
+	fb=$(fb_named bochs) || fb=/dev/fb0
+	run fbdev fbdev-screen bochs32 $fb xrgb8888
+
+	t "vfb"
+	load vfb vfb_enable=1 videomemorysize=8388608 || plvm say "RESULT fbdev FAIL insmod vfb"
+	unbind_fbcon
+	fb=$(fb_named 'Virtual FB') && run fbdev fbdev-vfb $fb || plvm say "RESULT fbdev FAIL no vfb device"
+	;;
+fb16)
+	unbind_fbcon
+	t "vesafb 16 bpp"
+	run fbdev fbdev-screen vesa16 /dev/fb0 rgb565
+	;;
+*)
+	plvm say "LOG unknown phase '$phase'"
+	;;
+esac

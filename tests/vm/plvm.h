@@ -1,0 +1,9 @@
+/* The guest test program's subcommands (tests/vm/t_*.c). Each returns the exit
+** status; checks are reported through vmlink.h. */
+#ifndef PLVM_H
+#define PLVM_H
+
+int plvm_fbdev_screen(int argc, char **argv);
+int plvm_fbdev_vfb(int argc, char **argv);
+
+#endif

@@ -1,0 +1,194 @@
+/* The guest end of the handshake link (see vmlink.h). */
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+#include "vmlink.h"
+
+static int link_fd = -2;       /* -2 not tried, -1 none (stdout) */
+static char rbuf[1024];
+static size_t rlen;
+
+void vm_link_open(void)
+{
+	struct termios t;
+	if (link_fd != -2)
+		return;
+	link_fd = open("/dev/ttyS1", O_RDWR | O_NOCTTY | O_CLOEXEC);
+	if (link_fd < 0) {
+		link_fd = -1;
+		return;
+	}
+	if (tcgetattr(link_fd, &t) == 0) {
+		t.c_iflag &= ~(tcflag_t)(IGNBRK | BRKINT | PARMRK | ISTRIP | INLCR | IGNCR | ICRNL | IXON);
+		t.c_oflag &= ~(tcflag_t)OPOST;
+		t.c_lflag &= ~(tcflag_t)(ECHO | ECHONL | ICANON | ISIG | IEXTEN);
+		t.c_cflag &= ~(tcflag_t)(CSIZE | PARENB);
+		t.c_cflag |= CS8;
+		t.c_cc[VMIN] = 1;
+		t.c_cc[VTIME] = 0;
+		cfsetispeed(&t, B115200);
+		cfsetospeed(&t, B115200);
+		tcsetattr(link_fd, TCSANOW, &t);
+	}
+}
+
+static void send_line(const char *s)
+{
+	size_t n = strlen(s), off = 0;
+	vm_link_open();
+	if (link_fd < 0) {
+		printf("%s\n", s);
+		fflush(stdout);
+		return;
+	}
+	while (off < n) {
+		ssize_t k = write(link_fd, s + off, n - off);
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return;
+		off += (size_t)k;
+	}
+	while (write(link_fd, "\n", 1) < 0 && errno == EINTR)
+		;
+}
+
+void vm_say(const char *fmt, ...)
+{
+	char b[900];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(b, sizeof b, fmt, ap);
+	va_end(ap);
+	send_line(b);
+}
+
+void vm_log(const char *fmt, ...)
+{
+	char b[880];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(b, sizeof b, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "plvm: %s\n", b);
+	vm_link_open();
+	if (link_fd >= 0)
+		vm_say("LOG %s", b);
+}
+
+long vm_ms(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (long)t.tv_sec * 1000L + t.tv_nsec / 1000000L;
+}
+
+void vm_sleep_ms(long ms)
+{
+	struct timespec t;
+	t.tv_sec = ms / 1000;
+	t.tv_nsec = (ms % 1000) * 1000000L;
+	while (nanosleep(&t, &t) != 0 && errno == EINTR)
+		;
+}
+
+int vm_ask(char *reply, size_t n, int timeout_ms, const char *fmt, ...)
+{
+	char b[900];
+	long end;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(b, sizeof b, fmt, ap);
+	va_end(ap);
+	send_line(b);
+	if (link_fd < 0) {
+		snprintf(reply, n, "OK PASS");
+		return 0;
+	}
+	end = vm_ms() + timeout_ms;
+	for (;;) {
+		char *nl = memchr(rbuf, '\n', rlen);
+		struct pollfd p;
+		long left;
+		ssize_t k;
+		if (nl) {
+			size_t len = (size_t)(nl - rbuf), c = len < n - 1 ? len : n - 1;
+			memcpy(reply, rbuf, c);
+			reply[c] = '\0';
+			if (c && reply[c - 1] == '\r')
+				reply[c - 1] = '\0';
+			memmove(rbuf, nl + 1, rlen - len - 1);
+			rlen -= len + 1;
+			return 0;
+		}
+		if (rlen == sizeof rbuf)
+			rlen = 0;
+		left = end - vm_ms();
+		if (left <= 0)
+			return -1;
+		p.fd = link_fd;
+		p.events = POLLIN;
+		p.revents = 0;
+		if (poll(&p, 1, (int)left) <= 0)
+			continue;
+		k = read(link_fd, rbuf + rlen, sizeof rbuf - rlen);
+		if (k > 0)
+			rlen += (size_t)k;
+	}
+}
+
+static const char *cur_port = "?";
+static int n_pass, n_fail;
+
+void vm_check_begin(const char *port)
+{
+	cur_port = port;
+	n_pass = n_fail = 0;
+}
+
+int vm_check(int ok, const char *fmt, ...)
+{
+	char b[700];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(b, sizeof b, fmt, ap);
+	va_end(ap);
+	if (ok) {
+		n_pass++;
+		vm_log("%s: ok   %s", cur_port, b);
+	} else {
+		n_fail++;
+		vm_log("%s: FAIL %s", cur_port, b);
+	}
+	return ok;
+}
+
+int vm_result(void)
+{
+	vm_say("RESULT %s %s %d passed, %d failed", cur_port, n_fail || !n_pass ? "FAIL" : "PASS",
+	       n_pass, n_fail);
+	fprintf(stderr, "plvm: %s: %d passed, %d failed\n", cur_port, n_pass, n_fail);
+	return n_fail;
+}
+
+int vm_shot(const char *name, const char *format, int w, int h, int rot, const char *spec)
+{
+	char reply[128];
+	int ok;
+	if (vm_ask(reply, sizeof reply, 60000, "SHOT %s %s %s %d %d %d %s", cur_port, name, format,
+	           w, h, rot, spec) != 0)
+		return vm_check(0, "screen %s: no answer from the host", name);
+	ok = strncmp(reply, "OK PASS", 7) == 0;
+	/* The host counts the comparison itself; here it only gates what follows. */
+	if (!ok)
+		vm_log("%s: screen %s differs from the memory render (%s)", cur_port, name, reply);
+	else
+		vm_log("%s: screen %s equals the memory render", cur_port, name);
+	return ok;
+}
