@@ -630,6 +630,54 @@ static void test_too_many(void)
 	free(t);
 }
 
+/* A file lost next to a far bigger one: the extent/feature rule. */
+static void test_feature_ratio(void)
+{
+	static const char near[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+	static const char big[] = "v 0 0 0\nv 60000 0 0\nv 0 1 0\nf 1 2 3\n";
+	static const char huge[] = "v 0 0 0\nv 140000 0 0\nv 0 1 0\nf 1 2 3\n";
+	static const char dot[] = "v 5 5 5\nv 5 5 5\nv 5 5 5\nf 1 2 3\n";
+	pl_file_scene fs;
+	pl_file_msg msg;
+	int err;
+	/* 1 : 60000: kept */
+	pl_file_scene_init(&fs);
+	err = pl_file_scene_add_text(&fs, "near.obj", near, sizeof near - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_add_text(&fs, "big.obj", big, sizeof big - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_finish(&fs, &msg);
+	CHECK_MSG(err == 0, "%s", msg.text);
+	pl_file_scene_free(&fs);
+	/* 1 : 140000: lost */
+	pl_file_scene_init(&fs);
+	err = pl_file_scene_add_text(&fs, "near.obj", near, sizeof near - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_add_text(&fs, "huge.obj", huge, sizeof huge - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_finish(&fs, &msg);
+	CHECK_EQ(err, PL_ERR_RANGE);
+	CHECK(strstr(msg.text, "near.obj: ") != NULL);
+	pl_file_scene_free(&fs);
+	/* a file of zero extent (one degenerate face) is legal anywhere */
+	pl_file_scene_init(&fs);
+	err = pl_file_scene_add_text(&fs, "huge.obj", huge, sizeof huge - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_add_text(&fs, "dot.obj", dot, sizeof dot - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_finish(&fs, &msg);
+	CHECK_MSG(err == 0, "%s", msg.text);
+	pl_file_scene_free(&fs);
+	/* and a scene that is one point */
+	pl_file_scene_init(&fs);
+	err = pl_file_scene_add_text(&fs, "dot.obj", dot, sizeof dot - 1, PL_FILE_AUTO, &msg);
+	if (!err)
+		err = pl_file_scene_finish(&fs, &msg);
+	CHECK_MSG(err == 0, "%s", msg.text);
+	CHECK(fs.scale == 1.0 && fs.scene.obj[0].mesh->pos[0].x == 0);
+	pl_file_scene_free(&fs);
+}
+
 static void test_add_text(void)
 {
 	static const char tri[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
@@ -889,6 +937,7 @@ int main(void)
 	RUN(test_bad_corpus);
 	RUN(test_missing);
 	RUN(test_too_many);
+	RUN(test_feature_ratio);
 	RUN(test_add_text);
 	RUN(test_mapping);
 	RUN(test_material);

@@ -70,7 +70,12 @@
 **                       coordinates are too large for its own extent: max |c| >
 **                       2^32 * h (beyond that the 53-bit doubles the coordinates
 **                       went through cannot resolve a Q16.16 step of working
-**                       space: 2^-53 * 2^32 * 8 = 2^-18 < 2^-16)
+**                       space: 2^-53 * 2^32 * 8 = 2^-18 < 2^-16); a file whose
+**                       own extent (largest side of its box) is below 2^-16 of
+**                       the scene's (2h): it would keep fewer than 16 Q16.16
+**                       steps (files in different units, a stray far point).
+**                       Single primitives below the resolution are accepted:
+**                       they become degenerate, which is legal.
 **   PL_ERR_NOMEM        malloc failed
 ** Warnings (the load goes on): an .mtl file that cannot be opened (its materials
 ** are unknown: their faces use material 0), usemtl of an unknown material

@@ -383,6 +383,28 @@ static void vec_box(pl_vec3 *lo, pl_vec3 *hi, pl_vec3 p)
 	if (p.z > hi->z) hi->z = p.z;
 }
 
+/* World bounding box of one object (lo > hi when it has no geometry). */
+static void object_box(const pl_fobj *o, double lo[3], double hi[3])
+{
+	size_t q;
+	int i, j;
+	if (o->is_mesh) {
+		for (q = 0; q < o->ncorner; q++)
+			box_add(lo, hi, o->v[o->cv[q]]);
+		return;
+	}
+	for (q = 0; q < o->npt; q++) {
+		double b[4][4][3];
+		if (o->coons)
+			pl_file_coons_to_bezier((const double (*)[4][3])o->pt[q], b);
+		else
+			memcpy(b, o->pt[q], sizeof b);
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++)
+				box_add(lo, hi, b[i][j]);
+	}
+}
+
 int pl_file_scene_finish(pl_file_scene *fs, pl_file_msg *msg)
 {
 	struct pl_file_impl *im = fs->impl;
@@ -390,6 +412,7 @@ int pl_file_scene_finish(pl_file_scene *fs, pl_file_msg *msg)
 	double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
 	double h = 0, maxabs = 0;
 	size_t k, npatch = 0, wp = 0;
+	double *oext;   /* largest side of each object's box */
 	uint32_t id = 0;
 	int c, i, j, err;
 	pl_vec3 qlo, qhi;
@@ -404,25 +427,20 @@ int pl_file_scene_finish(pl_file_scene *fs, pl_file_msg *msg)
 		                    im->nobj > 1 ? " ..." : "");
 
 	/* World bounding box: Bezier control hulls and the vertices faces use. */
+	oext = malloc(im->nobj * sizeof *oext);
+	if (!oext)
+		return pl_file_fail(msg, PL_ERR_NOMEM, "%s: out of memory", name);
 	for (k = 0; k < im->nobj; k++) {
-		pl_fobj *o = &im->obj[k];
-		size_t q;
-		if (o->is_mesh) {
-			for (q = 0; q < o->ncorner; q++)
-				box_add(lo, hi, o->v[o->cv[q]]);
-			continue;
-		}
-		npatch += o->npt;
-		for (q = 0; q < o->npt; q++) {
-			double b[4][4][3];
-			if (o->coons)
-				pl_file_coons_to_bezier((const double (*)[4][3])o->pt[q], b);
-			else
-				memcpy(b, o->pt[q], sizeof b);
-			for (i = 0; i < 4; i++)
-				for (j = 0; j < 4; j++)
-					box_add(lo, hi, b[i][j]);
-		}
+		double olo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, ohi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
+		npatch += im->obj[k].is_mesh ? 0 : im->obj[k].npt;
+		object_box(&im->obj[k], olo, ohi);
+		oext[k] = 0;
+		for (c = 0; c < 3; c++)
+			if (olo[c] <= ohi[c]) {
+				oext[k] = fmax(oext[k], ohi[c] - olo[c]);
+				lo[c] = fmin(lo[c], olo[c]);
+				hi[c] = fmax(hi[c], ohi[c]);
+			}
 	}
 	for (c = 0; c < 3; c++) {
 		fs->world_lo[c] = lo[c];
@@ -431,6 +449,19 @@ int pl_file_scene_finish(pl_file_scene *fs, pl_file_msg *msg)
 		h = fmax(h, hi[c] * 0.5 - lo[c] * 0.5);
 		maxabs = fmax(maxabs, fmax(fabs(lo[c]), fabs(hi[c])));
 	}
+	/* A file whose own geometry is below 2^-16 of the scene's extent keeps fewer
+	** than 16 Q16.16 steps (its shape is gone): files in different units, or a
+	** stray far point. Primitives below the resolution alone are fine (they
+	** become degenerate, which is legal). */
+	for (k = 0; k < im->nobj; k++)
+		if (oext[k] > 0 && oext[k] * 65536.0 < 2 * h) {
+			double e = oext[k];
+			free(oext);
+			return pl_file_fail(msg, PL_ERR_RANGE,
+			                    "%s: its geometry (extent %.6g) is lost in a scene of extent %.6g: at most 65536:1 can be represented (files in different units?)",
+			                    im->obj[k].name, e, 2 * h);
+		}
+	free(oext);
 	/* The scale 2^k puts h in (4, 8]: h = m 2^e, m in [1/2, 1), so m 2^3 is in
 	** [4, 8) and only m = 1/2 needs one more doubling. Coordinates that are too
 	** large for the extent lose the Q16.16 step to the doubles' 53 bits. */
