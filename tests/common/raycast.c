@@ -10,12 +10,10 @@
 #define RC_PI 3.14159265358979323846
 
 /* Subdivision: Newton is tried on pieces at most RC_LEAF wide in both
-** parameters; failing that the piece is split further (Newton again every
-** RC_RETRY levels) down to RC_MINW. */
+** parameters whose projection is one-to-one (the cone test below); other pieces
+** are split further, down to RC_MINW. */
 #define RC_LEAF (1.0 / 32)
-#define RC_LEAF_LEVEL 10            /* halvings to reach RC_LEAF in both */
 #define RC_MINW (1.0 / 4194304)     /* 2^-22 */
-#define RC_RETRY 4
 #define RC_NEWTON_ITERS 40
 
 static double dot3(const double a[3], const double b[3])
@@ -559,14 +557,90 @@ typedef struct rc_pctx {
 	double tol;             /* Newton residual tolerance */
 } rc_pctx;
 
+/* Whether the projected piece (u, v of the net c) is one-to-one, so that it
+** meets the ray at most once: every s-difference of the net crosses every
+** t-difference with the same strict sign. Then the Jacobian's columns are
+** convex combinations from two separated cones, and for any two points of the
+** piece Q(p1) - Q(p2) = Qs' ds + Qt' dt with Qs', Qt' averages from those cones,
+** which is zero only for ds = dt = 0 (Toth 1985). Without the test, a leaf
+** holding the ray's entry and exit near a silhouette gave whichever root
+** Newton found first. */
+static int one_to_one(const double c[16][3])
+{
+	double ds[12][2], dt[12][2];
+	int i, j, n = 0, pos = 0, neg = 0;
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 4; j++, n++) {
+			ds[n][0] = c[(i + 1) * 4 + j][0] - c[i * 4 + j][0];
+			ds[n][1] = c[(i + 1) * 4 + j][1] - c[i * 4 + j][1];
+			dt[n][0] = c[j * 4 + i + 1][0] - c[j * 4 + i][0];
+			dt[n][1] = c[j * 4 + i + 1][1] - c[j * 4 + i][1];
+		}
+	for (i = 0; i < 12; i++)
+		for (j = 0; j < 12; j++) {
+			double cr = ds[i][0] * dt[j][1] - ds[i][1] * dt[j][0];
+			if (cr > 0)
+				pos++;
+			else if (cr < 0)
+				neg++;
+			else
+				return 0;
+		}
+	return pos == 144 || neg == 144;
+}
+
+/* Whether side `k` (0 or 3) of the net is one point: the row i = k (dir 0, an
+** s-side) or the column j = k (dir 1). Exact: halving equal values keeps them
+** equal. */
+static int collapsed(const double c[16][3], int dir, int k)
+{
+	int a;
+	for (a = 1; a < 4; a++) {
+		int i0 = dir == 0 ? k * 4 : k, ia = dir == 0 ? k * 4 + a : a * 4 + k;
+		if (c[ia][0] != c[i0][0] || c[ia][1] != c[i0][1])
+			return 0;
+	}
+	return 1;
+}
+
+/* More separating axes than u and v: the piece's own mean s and t directions
+** and their normals. Thin pieces (near a collapsed edge every piece is a thin
+** wedge) have loose axis-aligned bounds, and at the subdivision limit such
+** pieces would otherwise pass the test by the thousand. */
+static int separated(const double c[16][3], double eps)
+{
+	double ax[4][2];
+	int a, i;
+	ax[0][0] = c[12][0] - c[0][0] + c[15][0] - c[3][0];
+	ax[0][1] = c[12][1] - c[0][1] + c[15][1] - c[3][1];
+	ax[1][0] = c[3][0] - c[0][0] + c[15][0] - c[12][0];
+	ax[1][1] = c[3][1] - c[0][1] + c[15][1] - c[12][1];
+	ax[2][0] = -ax[0][1]; ax[2][1] = ax[0][0];
+	ax[3][0] = -ax[1][1]; ax[3][1] = ax[1][0];
+	for (a = 0; a < 4; a++) {
+		double l = sqrt(ax[a][0] * ax[a][0] + ax[a][1] * ax[a][1]), lo, hi;
+		if (!(l > 0))
+			continue;
+		lo = hi = (ax[a][0] * c[0][0] + ax[a][1] * c[0][1]) / l;
+		for (i = 1; i < 16; i++) {
+			double p = (ax[a][0] * c[i][0] + ax[a][1] * c[i][1]) / l;
+			if (p < lo) lo = p;
+			if (p > hi) hi = p;
+		}
+		if (lo > eps || hi < -eps)
+			return 1;
+	}
+	return 0;
+}
+
 /* c: the piece [s0, s1] x [t0, t1] as (u, v, lambda) per control point, where
 ** u = n1 . (b - o), v = n2 . (b - o), lambda = d . (b - o). */
 static void patch_piece(rc_pctx *x, const double c[16][3], double s0, double s1,
-                        double t0, double t1, int level)
+                        double t0, double t1)
 {
 	double lo[3], hi[3], ws = s1 - s0, wt = t1 - t0, wmax;
 	double a[16][3], b[16][3];
-	int i, k;
+	int i, k, cs, ct, dir;
 	for (k = 0; k < 3; k++)
 		lo[k] = hi[k] = c[0][k];
 	for (i = 1; i < 16; i++)
@@ -580,45 +654,56 @@ static void patch_piece(rc_pctx *x, const double c[16][3], double s0, double s1,
 		return;
 	if (lo[2] > x->best->lambda + x->eps || hi[2] < x->r->lnear - x->eps)
 		return;
+	if (separated(c, x->eps))
+		return;
 	wmax = ws > wt ? ws : wt;
-	if (wmax <= RC_LEAF * (1 + 1e-9) && ((level - RC_LEAF_LEVEL) % RC_RETRY == 0 || wmax <= RC_MINW)) {
+	/* A collapsed side (the teapot's knob and bottom: one point for a whole
+	** edge) is in the hull of every piece along it, so a ray through that point
+	** would make splits along the edge multiply without end: such pieces are
+	** split across the edge only, a chain of at most log2(1 / RC_MINW) pieces. */
+	cs = collapsed(c, 0, 0) || collapsed(c, 0, 3);
+	ct = collapsed(c, 1, 0) || collapsed(c, 1, 3);
+	if (cs)
+		dir = ws > RC_MINW ? 0 : -1;
+	else if (ct)
+		dir = wt > RC_MINW ? 1 : -1;
+	else
+		dir = wmax > RC_MINW ? (ws >= wt ? 0 : 1) : -1;
+	if (dir < 0 || (!cs && !ct && wmax <= RC_LEAF * (1 + 1e-9) && one_to_one(c))) {
 		double s = 0.5 * (s0 + s1), t = 0.5 * (t0 + t1), m = 1e-6 * wmax + 1e-12;
 		if (newton(x->p, x->r, &s, &t, x->tol) && s >= s0 - m && s <= s1 + m
 		    && t >= t0 - m && t <= t1 + m) {
 			offer(x->p, x->pi, x->r, s, t, 0, x->best);
 			return;
 		}
-		if (wmax <= RC_MINW) {
-			/* the subdivision limit: a piece this small whose hull still holds the
-			** ray is a hit (grazing rays, singular points) */
-			double ext = hi[0] - lo[0] > hi[1] - lo[1] ? hi[0] - lo[0] : hi[1] - lo[1];
-			if (ext <= 1e-9 * x->p->size)
-				offer(x->p, x->pi, x->r, 0.5 * (s0 + s1), 0.5 * (t0 + t1), 1, x->best);
+		if (dir < 0) {
+			/* the subdivision limit: the piece lies within 2^-22 of the patch size
+			** of its collapsed side or of a point, and its hull holds the ray:
+			** grazing rays, singular points */
+			offer(x->p, x->pi, x->r, s0 + 0.5 * ws, t0 + 0.5 * wt, 1, x->best);
 			return;
 		}
 	}
-	if (wmax <= RC_MINW)
-		return;
-	if (ws >= wt) {
+	if (dir == 0) {
 		double sm = 0.5 * (s0 + s1);
 		split_half(c, 0, a, b);
 		/* the nearer half first: it tightens best->lambda for the other */
 		if (a[0][2] + a[15][2] <= b[0][2] + b[15][2]) {
-			patch_piece(x, (const double (*)[3])a, s0, sm, t0, t1, level + 1);
-			patch_piece(x, (const double (*)[3])b, sm, s1, t0, t1, level + 1);
+			patch_piece(x, (const double (*)[3])a, s0, sm, t0, t1);
+			patch_piece(x, (const double (*)[3])b, sm, s1, t0, t1);
 		} else {
-			patch_piece(x, (const double (*)[3])b, sm, s1, t0, t1, level + 1);
-			patch_piece(x, (const double (*)[3])a, s0, sm, t0, t1, level + 1);
+			patch_piece(x, (const double (*)[3])b, sm, s1, t0, t1);
+			patch_piece(x, (const double (*)[3])a, s0, sm, t0, t1);
 		}
 	} else {
 		double tm = 0.5 * (t0 + t1);
 		split_half(c, 1, a, b);
 		if (a[0][2] + a[15][2] <= b[0][2] + b[15][2]) {
-			patch_piece(x, (const double (*)[3])a, s0, s1, t0, tm, level + 1);
-			patch_piece(x, (const double (*)[3])b, s0, s1, tm, t1, level + 1);
+			patch_piece(x, (const double (*)[3])a, s0, s1, t0, tm);
+			patch_piece(x, (const double (*)[3])b, s0, s1, tm, t1);
 		} else {
-			patch_piece(x, (const double (*)[3])b, s0, s1, tm, t1, level + 1);
-			patch_piece(x, (const double (*)[3])a, s0, s1, t0, tm, level + 1);
+			patch_piece(x, (const double (*)[3])b, s0, s1, tm, t1);
+			patch_piece(x, (const double (*)[3])a, s0, s1, t0, tm);
 		}
 	}
 }
@@ -644,7 +729,7 @@ static void patch_hit(const rc_scene *sc, int pi, const rc_ray *r, rc_best *best
 	x.best = best;
 	x.eps = 1e-12 * (mag + p->size);
 	x.tol = 1e-10 * p->size;
-	patch_piece(&x, (const double (*)[3])c, 0, 1, 0, 1, 0);
+	patch_piece(&x, (const double (*)[3])c, 0, 1, 0, 1);
 }
 
 /* Moller-Trumbore over the fan (v0, vi, vi+1). */

@@ -15,22 +15,28 @@
 **
 ** Per pixel the nearest hit with w = -z_e in [znear, zfar] (zfar 0: no far limit)
 ** over all primitives:
-**   - Bezier patches: recursive subdivision of the patch, projected onto two planes
-**     through the ray, with the control hull's bounds (u, v straddle 0, ray
-**     parameter range not beyond the best hit) down to pieces 1/32 of the parameter
-**     square; then Newton on (s, t) from the piece's centre (the ray parameter
-**     follows as d . (Q - o): the same as Newton on (s, t, lambda) restricted to the
-**     ray). A hit is accepted only when Newton converged (residual < 1e-10 of the
-**     patch size) to a root inside the piece and inside [0, 1]^2; otherwise the
-**     piece is subdivided further, down to 2^-22, where a piece whose projected
-**     hull is below 1e-9 of the patch size counts as a hit at its centre
-**     (counted in rc_image.fallback).
+**   - Bezier patches: recursive de Casteljau halving of the patch, projected
+**     onto two planes through the ray as (u, v, lambda) per control point. A
+**     piece is dropped when the hull's bounds (u and v, the piece's own mean s
+**     and t directions and their normals) separate it from the ray, or its
+**     lambda range lies beyond the best hit or before the near plane. A piece at
+**     most 1/32 wide in s and t whose projection is one-to-one (every s-difference
+**     of its net crosses every t-difference with one sign, so it meets the ray at
+**     most once) gets Newton on (s, t) from its centre (lambda follows as
+**     d . (Q - o): Newton on (s, t, lambda) restricted to the ray). A hit is
+**     accepted only when Newton converged (residual < 1e-10 of the patch size) to
+**     a root inside the piece and inside [0, 1]^2; else the piece is split on.
+**     Pieces with a collapsed side (one point for a whole edge) are split across
+**     that edge only. At 2^-22 (parameter width) a piece whose bounds still hold
+**     the ray is a hit at its centre (within 2^-22 of the patch size of the
+**     surface: grazing rays, singular points), counted in rc_hit.fallback.
 **   - Polygons (convex, either winding): Moller-Trumbore on the fan (v0, vi, vi+1).
 ** Normals: patches dQ/ds x dQ/dt from control-point differences; where that
 ** vanishes (a collapsed edge: the teapot's lid knob and bottom) the limit
 ** dQ/ds x d2Q/dsdt + d2Q/dsdt x dQ/dt, then points nudged towards the centre.
 ** Polygons: the face normal (Newell's method), vertex normals are ignored.
-** All normals are eye-space unit vectors turned towards the viewer:
+** All normals are eye-space unit vectors turned towards the viewer (the ray's
+** origin for rc_cast_ray()):
 ** n . (eye - p) >= 0.
 */
 #ifndef RC_RAYCAST_H
