@@ -17,6 +17,14 @@
 
 #include "../core.h"
 
+/* Forced inlining for the per-pixel paths (order-specialised evaluation); left to
+** the compiler when optimising for size (-Os firmware builds: one generic copy). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define PL_PATCH_INLINE static inline __attribute__((always_inline))
+#else
+#define PL_PATCH_INLINE static inline
+#endif
+
 typedef struct pl_bern {
 	int32_t b3[4];
 	int32_t b2[3];

@@ -7,10 +7,10 @@
 ** K = 1, 3, 6, 6. Pass 1 is exact in 64 bits for any int32 control points (Q2.30
 ** weights summing to exactly 2^30; |D_t^2 b| < 2^33). Its results are rounded to
 ** Q16 + XF bits before pass 2, so that pass 2 (another Q2.30 weight, up to 3 more
-** differences) stays below 2^62; the bound is checked on the pass-1 results and,
-** for patches whose coordinates are too large for that (beyond about +-64 units
-** for third derivatives, +-512 for first derivatives), pass 1 is rounded by `sh`
-** more bits and the precision drops by that factor. Every output is rounded once
+** differences, int32 x int32 products) stays below 2^62; the bound is checked on the
+** pass-1 results and, for patches whose coordinates are too large for that (beyond
+** about +-32 units for third derivatives, +-128 for first derivatives), pass 1 is
+** rounded by `sh` more bits and the precision drops by that factor. Every output is rounded once
 ** more (or twice when K > 1, at 2^-16 LSB) and saturated.
 */
 #include "bezier.h"
@@ -20,49 +20,81 @@
 ** K_i K_j 2^i 2^-(XF+1) LSB (0.28 LSB for d[2][1]). */
 #define XF 7
 
-static const int kfac[4] = { 1, 3, 6, 6 };
-
-void pl_patch_eval(const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order, pl_patch_point *out)
+/* One output: the pass-2 sum S (Q(46 + XF - sh), |S| <= 2^62) times k, to Q16. */
+PL_PATCH_INLINE int32_t finish(int64_t acc, int k, unsigned sh)
 {
-	pl_bern ws, wt;
+	if (k == 1)
+		return pl_sat32(pl_rshr64(acc, 30 + XF - sh), 0);
+	return pl_sat32(pl_rshr64(pl_rshr64(acc, 14) * k, 16 + XF - sh), 0);
+}
+
+/* Pass 2 for one coordinate of one column: the s-derivative i of c[0..3]
+** (|c| <= 2^(31 - i)), times k = K_i K_j, to Q16. */
+PL_PATCH_INLINE int32_t pass2(const pl_bern *ws, const int32_t c[4], unsigned i, int k, unsigned sh)
+{
+	int64_t acc, d2a, d2b;
+	if (i == 0)
+		return finish((int64_t)ws->b3[0] * c[0] + (int64_t)ws->b3[1] * c[1] +
+		              (int64_t)ws->b3[2] * c[2] + (int64_t)ws->b3[3] * c[3], k, sh);
+	if (i == 1)
+		return finish((int64_t)ws->d1[0] * c[0] + (int64_t)ws->d1[1] * c[1] +
+		              (int64_t)ws->d1[2] * c[2] + (int64_t)ws->d1[3] * c[3], k, sh);
+	d2a = (int64_t)c[2] - 2 * (int64_t)c[1] + c[0];
+	d2b = (int64_t)c[3] - 2 * (int64_t)c[2] + c[1];
+	if (i == 2)
+		return finish(ws->b1[0] * d2a + ws->b1[1] * d2b, k, sh);
+	/* i = 3 (then j = 0, k = 6): Q(16 + XF - sh), no weight */
+	acc = 6 * (d2b - d2a);
+	if (sh < XF)
+		acc = pl_rshr64(acc, XF - sh);
+	else if (sh > XF)
+		acc *= (int64_t)1 << (sh - XF);
+	return pl_sat32(acc, 0);
+}
+
+PL_PATCH_INLINE void out3(const pl_bern *ws, int32_t q[3][4], unsigned i, int k, unsigned sh,
+                          pl_vec3 *o)
+{
+	o->x = pass2(ws, q[0], i, k, sh);
+	o->y = pass2(ws, q[1], i, k, sh);
+	o->z = pass2(ws, q[2], i, k, sh);
+}
+
+/* sum_b w[b] row[b], exact (|w| <= 2^30, sum |w| <= 2^31: |result| <= 2^62). */
+PL_PATCH_INLINE pl_v64 dot4(const int32_t w[4], const pl_vec3 row[4])
+{
+	pl_v64 r;
+	r.x = (int64_t)w[0] * row[0].x + (int64_t)w[1] * row[1].x + (int64_t)w[2] * row[2].x + (int64_t)w[3] * row[3].x;
+	r.y = (int64_t)w[0] * row[0].y + (int64_t)w[1] * row[1].y + (int64_t)w[2] * row[2].y + (int64_t)w[3] * row[3].y;
+	r.z = (int64_t)w[0] * row[0].z + (int64_t)w[1] * row[1].z + (int64_t)w[2] * row[2].z + (int64_t)w[3] * row[3].z;
+	return r;
+}
+
+PL_PATCH_INLINE void eval_order(const pl_patch *p, const pl_bern *ws, const pl_bern *wt,
+                                const unsigned order, pl_patch_point *out)
+{
 	pl_v64 r[4][4];
+	int32_t q[4][3][4];               /* [j][coordinate][row]: pass 1 rounded, Q(16 + XF - sh) */
 	uint64_t m[4] = { 0, 0, 0, 0 };
-	unsigned sh = 0, a, b, i, j;
-	if (order > 3)
-		order = 3;
-	s = pl_bern_clamp(s);
-	t = pl_bern_clamp(t);
-	pl_bern_init(&ws, s);
-	pl_bern_init(&wt, t);
-	out->s = s;
-	out->t = t;
-	out->order = order;
+	unsigned sh = 0, a, j;
 
 	/* pass 1, along t: r[a][j] = sum_b B^(3-j)_b(t) D_t^j b[a][b], Q16+30 for
 	** j < 3 (|r| < 2^63), Q16 for j = 3 (|r| < 2^34) */
 	for (a = 0; a < 4; a++) {
 		const pl_vec3 *row = p->b[a];
-		pl_v64 acc = pl_v64_zero();
-		for (b = 0; b < 4; b++)
-			pl_v64_mac(&acc, wt.b3[b], row[b]);
-		r[a][0] = acc;
-		m[0] |= pl_v64_mag(acc);
+		r[a][0] = dot4(wt->b3, row);
+		m[0] |= pl_v64_mag(r[a][0]);
 		if (order >= 1) {
-			acc = pl_v64_zero();
-			for (b = 0; b < 4; b++)
-				pl_v64_mac(&acc, wt.d1[b], row[b]);
-			r[a][1] = acc;
-			m[1] |= pl_v64_mag(acc);
+			r[a][1] = dot4(wt->d1, row);
+			m[1] |= pl_v64_mag(r[a][1]);
 		}
 		if (order >= 2) {
-			pl_v64 e[3], d2a, d2b;
-			for (b = 0; b < 3; b++)
-				e[b] = pl_v64_sub(pl_v64_of(row[b + 1]), pl_v64_of(row[b]));
-			d2a = pl_v64_sub(e[1], e[0]);
-			d2b = pl_v64_sub(e[2], e[1]);
-			acc = pl_v64_zero();
-			pl_v64_mac64(&acc, wt.b1[0], d2a);
-			pl_v64_mac64(&acc, wt.b1[1], d2b);
+			pl_v64 e0 = pl_v64_sub(pl_v64_of(row[1]), pl_v64_of(row[0]));
+			pl_v64 e1 = pl_v64_sub(pl_v64_of(row[2]), pl_v64_of(row[1]));
+			pl_v64 e2 = pl_v64_sub(pl_v64_of(row[3]), pl_v64_of(row[2]));
+			pl_v64 d2a = pl_v64_sub(e1, e0), d2b = pl_v64_sub(e2, e1), acc = pl_v64_zero();
+			pl_v64_mac64(&acc, wt->b1[0], d2a);
+			pl_v64_mac64(&acc, wt->b1[1], d2b);
 			r[a][2] = acc;
 			m[2] |= pl_v64_mag(acc);
 			if (order >= 3) {
@@ -73,80 +105,72 @@ void pl_patch_eval(const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order, pl_pat
 	}
 
 	/* headroom: with imax = order - j differences still to take in s, pass 2
-	** needs |r'| <= 2^(32 - imax), i.e. |r| < 2^(55 - imax + sh) (Q16+30) */
+	** needs |q| <= 2^(31 - imax) (int32, and |sum| <= 2^62), i.e.
+	** |r| < 2^(54 - imax + sh) (Q16+30) or |r| < 2^(24 - imax + sh) (j = 3, Q16) */
 	for (j = 0; j <= order; j++) {
-		unsigned lim = (j < 3 ? 55u : 25u) - (order - j), n = pl_bitlen64(m[j]);
-		if (n > lim && n - lim > sh)
-			sh = n - lim;
+		unsigned lim = (j < 3 ? 54u : 24u) - (order - j);
+		if (m[j] >> lim) {           /* rare: coordinates beyond about +-32 units */
+			unsigned n = pl_bitlen64(m[j]);
+			if (n - lim > sh)
+				sh = n - lim;
+		}
 	}
-	/* now sh <= 11: r' in Q(16 + XF - sh) */
+	/* now sh <= 12 */
 	for (a = 0; a < 4; a++) {
-		for (j = 0; j <= order && j < 3; j++)
-			r[a][j] = pl_v64_rshr(r[a][j], 30 - XF + sh);
-		if (order >= 3) {
-			if (sh <= XF) {
+		for (j = 0; j <= order; j++) {
+			pl_v64 v = r[a][j];
+			if (j < 3) {
+				v = pl_v64_rshr(v, 30 - XF + sh);
+			} else if (sh <= XF) {
 				int64_t f = (int64_t)1 << (XF - sh);
-				r[a][3].x *= f; r[a][3].y *= f; r[a][3].z *= f;
+				v.x *= f; v.y *= f; v.z *= f;
 			} else {
-				r[a][3] = pl_v64_rshr(r[a][3], sh - XF);
+				v = pl_v64_rshr(v, sh - XF);
 			}
+			/* |v| <= 2^31; the saturation only moves a rounded +2^31 (imax = 0)
+			** by 2^-XF LSB */
+			q[j][0][a] = pl_sat32(v.x, 0);
+			q[j][1][a] = pl_sat32(v.y, 0);
+			q[j][2][a] = pl_sat32(v.z, 0);
 		}
 	}
 
-	/* pass 2, along s */
-	for (j = 0; j <= order; j++) {
-		pl_v64 c[4];
-		for (a = 0; a < 4; a++)
-			c[a] = r[a][j];
-		for (i = 0; i + j <= order; i++) {
-			pl_v64 acc = pl_v64_zero();
-			int k = kfac[i] * kfac[j];
-			pl_vec3 *o = &out->d[i][j];
-			if (i == 0) {
-				for (a = 0; a < 4; a++)
-					pl_v64_mac64(&acc, ws.b3[a], c[a]);
-			} else if (i == 1) {
-				for (a = 0; a < 4; a++)
-					pl_v64_mac64(&acc, ws.d1[a], c[a]);
-			} else {
-				pl_v64 e[3], d2a, d2b;
-				for (a = 0; a < 3; a++)
-					e[a] = pl_v64_sub(c[a + 1], c[a]);
-				d2a = pl_v64_sub(e[1], e[0]);
-				d2b = pl_v64_sub(e[2], e[1]);
-				if (i == 2) {
-					pl_v64_mac64(&acc, ws.b1[0], d2a);
-					pl_v64_mac64(&acc, ws.b1[1], d2b);
-				} else {
-					/* i = 3, j = 0: Q(16 + XF - sh), no weight */
-					pl_v64 d3 = pl_v64_sub(d2b, d2a);
-					int64_t v[3];
-					v[0] = 6 * d3.x; v[1] = 6 * d3.y; v[2] = 6 * d3.z;
-					for (b = 0; b < 3; b++) {
-						if (sh < XF)
-							v[b] = pl_rshr64(v[b], XF - sh);
-						else if (sh > XF)
-							v[b] *= (int64_t)1 << (sh - XF);
-					}
-					o->x = pl_sat32(v[0], 0);
-					o->y = pl_sat32(v[1], 0);
-					o->z = pl_sat32(v[2], 0);
-					continue;
-				}
-			}
-			/* acc is Q(46 + XF - sh), |acc| <= 2^62 */
-			if (k == 1) {
-				acc = pl_v64_rshr(acc, 30 + XF - sh);
-			} else {
-				acc = pl_v64_rshr(acc, 14);
-				acc.x *= k; acc.y *= k; acc.z *= k;
-				acc = pl_v64_rshr(acc, 16 + XF - sh);
-			}
-			o->x = pl_sat32(acc.x, 0);
-			o->y = pl_sat32(acc.y, 0);
-			o->z = pl_sat32(acc.z, 0);
-		}
+	/* pass 2, along s: d[i][j] from column j, K_i K_j */
+	out3(ws, q[0], 0, 1, sh, &out->d[0][0]);
+	if (order >= 1) {
+		out3(ws, q[0], 1, 3, sh, &out->d[1][0]);
+		out3(ws, q[1], 0, 3, sh, &out->d[0][1]);
 	}
+	if (order >= 2) {
+		out3(ws, q[0], 2, 6, sh, &out->d[2][0]);
+		out3(ws, q[1], 1, 9, sh, &out->d[1][1]);
+		out3(ws, q[2], 0, 6, sh, &out->d[0][2]);
+	}
+	if (order >= 3) {
+		out3(ws, q[0], 3, 6, sh, &out->d[3][0]);
+		out3(ws, q[1], 2, 18, sh, &out->d[2][1]);
+		out3(ws, q[2], 1, 18, sh, &out->d[1][2]);
+		out3(ws, q[3], 0, 6, sh, &out->d[0][3]);
+	}
+}
+
+void pl_patch_eval(const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order, pl_patch_point *out)
+{
+	pl_bern ws, wt;
+	s = pl_bern_clamp(s);
+	t = pl_bern_clamp(t);
+	pl_bern_init(&ws, s);
+	pl_bern_init(&wt, t);
+	out->s = s;
+	out->t = t;
+	/* one copy per order, so that the loops unroll and the tests fold */
+	switch (order) {
+	case 0: eval_order(p, &ws, &wt, 0, out); break;
+	case 1: eval_order(p, &ws, &wt, 1, out); break;
+	case 2: eval_order(p, &ws, &wt, 2, out); break;
+	default: order = 3; eval_order(p, &ws, &wt, 3, out); break;
+	}
+	out->order = order;
 }
 
 /* ---- normals ------------------------------------------------------------------ */
@@ -350,29 +374,32 @@ static void across_weights(const pl_bern *w, int lo, int hi, int64_t out[4])
 
 /* A tangent (up to a positive factor) in 64 bits: sum_a across[a] R_a with
 ** R_a = sum_k along[k] P(a, k), P(a, k) = b[a][k] (dQ/dt) or b[k][a] (dQ/ds,
-** transposed). `along` are d1 weights (exact differences, |R| < 2^62); R is
+** transposed). `along` are d1 weights (exact differences, |R| <= 2^62); R is
 ** rounded to 30 bits before the second sum (< 2^63 with sum(across) <= 6 * 2^30),
 ** which keeps 30 significant bits of the largest R. */
-static pl_v64 tangent(const pl_patch *p, int transposed, const int32_t along[4],
-                      const int64_t across[4])
+PL_PATCH_INLINE pl_v64 tangent(const pl_patch *p, const int transposed, const int32_t along[4],
+                               const int64_t across[4])
 {
-	pl_v64 r[4], acc = pl_v64_zero();
+	pl_v64 r[4], acc;
 	uint64_t m = 0;
-	unsigned a, k, n;
+	unsigned a, n;
 	for (a = 0; a < 4; a++) {
-		pl_v64 s = pl_v64_zero();
-		for (k = 0; k < 4; k++)
-			pl_v64_mac(&s, along[k], transposed ? p->b[k][a] : p->b[a][k]);
-		r[a] = s;
-		m |= pl_v64_mag(s);
+		if (transposed) {
+			pl_vec3 col[4];
+			col[0] = p->b[0][a]; col[1] = p->b[1][a]; col[2] = p->b[2][a]; col[3] = p->b[3][a];
+			r[a] = dot4(along, col);
+		} else {
+			r[a] = dot4(along, p->b[a]);
+		}
+		m |= pl_v64_mag(r[a]);
 	}
 	n = pl_bitlen64(m);
-	for (a = 0; a < 4; a++) {
-		if (n > 30)
+	if (n > 30)
+		for (a = 0; a < 4; a++)
 			r[a] = pl_v64_rshr(r[a], n - 30);
-		if (across[a])
-			pl_v64_mac64(&acc, across[a], r[a]);
-	}
+	acc.x = across[0] * r[0].x + across[1] * r[1].x + across[2] * r[2].x + across[3] * r[3].x;
+	acc.y = across[0] * r[0].y + across[1] * r[1].y + across[2] * r[2].y + across[3] * r[3].y;
+	acc.z = across[0] * r[0].z + across[1] * r[1].z + across[2] * r[2].z + across[3] * r[3].z;
 	return acc;
 }
 
