@@ -65,6 +65,14 @@ main)
 	load vfb vfb_enable=1 videomemorysize=8388608 || plvm say "RESULT fbdev FAIL insmod vfb"
 	unbind_fbcon
 	fb=$(fb_named 'Virtual FB') && run fbdev fbdev-vfb $fb || plvm say "RESULT fbdev FAIL no vfb device"
+
+	t "v4l2 (vivid)"
+	# Two instances (single- and multi-planar), each with a capture and an output
+	# node: inputs S-Video + HDMI, outputs S-Video + HDMI.
+	load vivid n_devs=2 multiplanar=1,2 node_types=0x101,0x101 num_inputs=2,2 \
+		input_types=0x0e,0x0e num_outputs=2,2 output_types=0x2,0x2 ||
+		plvm say "RESULT v4l2 FAIL insmod vivid"
+	run v4l2 v4l2
 	;;
 fb16)
 	unbind_fbcon
