@@ -1,29 +1,26 @@
-/* scene2c: a scene file -> C source of const pl_scene data, for flash.
+/* scene2c: scene files -> C source of const pl_scene data, for flash.
 **
-**   scene2c teapot.bpt -o teapot.c [--header teapot.h] [--name teapot]
-**           [--size 320x240 --algo hybrid [--format rgb565] [--dice 8]]
+**   scene2c teapot.bpt [more files] -o teapot.c [--header teapot.h] [--name teapot]
+**           [--size 320x240 --algo zbuffer [--format rgb565] [--order raster]
+**            [--dice 8]]
 **
-** Writes NAME_scene (a const pl_scene, with its bounds) and the tables behind it;
-** everything is const, so a firmware image keeps it in flash. The header declares
-** the scene and gives NAME_ARENA_BYTES: for --size/--algo/--format/--dice, the
-** arena a pl_render() of the scene needs (pl_render_arena_bytes(); 0 without
-** --algo), so the image can declare its static arena at compile time.
-**
-** Input: .bpt (Bezier patches: a count, then per patch "3 3" and 16 points).
-** The scene is brought into working space the way scene.h describes: the bounding
-** box centre moved to the origin, scaled by a power of two so the largest
-** half-extent is at most PL_WORKING_RADIUS.
-** (Interim: this reads .bpt itself. It moves to the file port's loader,
-** include/patchline/file.h, for .bpt/.cpt/.obj when that lands.)
+** Loads .bpt, .cpt or .obj files with the file port (patchline/file.h: the same
+** loader and working-space transform as plrender) and writes NAME_scene, a const
+** pl_scene with its bounds, and the const tables behind it, so a firmware image
+** keeps the whole scene in flash. The header declares the scene, its bounds
+** (NAME_LO_X ... NAME_HI_Z, Q16.16 working space) and NAME_ARENA_BYTES: with
+** --size and --algo, the arena pl_render() needs for that size, method, pixel
+** format, emission order and dice (pl_render_arena_bytes(), an upper bound, with
+** the default view pl_view_fit() and default options); 0 without --algo. An image
+** declares its static arena with it at compile time.
 */
 #include <ctype.h>
-#include <errno.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "patchline.h"
+#include "patchline/file.h"
 
 static const char *prog = "scene2c";
 
@@ -37,105 +34,6 @@ static void die(const char *fmt, ...)
 	va_end(ap);
 	fputc('\n', stderr);
 	exit(1);
-}
-
-/* ---- interim .bpt reader (into doubles, then working space) ---------------- */
-
-typedef struct dpatch { double b[4][4][3]; } dpatch;
-
-static dpatch *read_bpt(const char *path, uint32_t *n)
-{
-	FILE *f = fopen(path, "r");
-	long count;
-	dpatch *p;
-	uint32_t i;
-	int a, b, c, du, dv;
-
-	if (!f) die("cannot open %s", path);
-	if (fscanf(f, "%ld", &count) != 1 || count <= 0 || count > PL_MAX_PRIMS)
-		die("%s: bad patch count", path);
-	p = calloc((size_t)count, sizeof *p);
-	if (!p) die("out of memory reading %s", path);
-	for (i = 0; i < (uint32_t)count; i++) {
-		if (fscanf(f, "%d %d", &du, &dv) != 2 || du != 3 || dv != 3)
-			die("%s: only bicubic patches (3 3) are supported", path);
-		for (a = 0; a < 4; a++)
-			for (b = 0; b < 4; b++)
-				for (c = 0; c < 3; c++)
-					if (fscanf(f, "%lf", &p[i].b[a][b][c]) != 1)
-						die("%s: short patch data", path);
-	}
-	fclose(f);
-	*n = (uint32_t)count;
-	return p;
-}
-
-static pl_q16 to_q16(double v)
-{
-	double s = floor(v * 65536.0 + 0.5);
-	if (s > 2147483647.0 || s < -2147483648.0) die("%s", "coordinate out of range");
-	return (pl_q16)s;
-}
-
-/* Working space: centre to the origin, scale 2^k with half-extent <= radius. */
-static pl_patch *to_working(const dpatch *d, uint32_t n)
-{
-	double lo[3], hi[3], half = 0, scale = 1;
-	uint32_t i;
-	int a, b, c;
-	pl_patch *p = calloc(n, sizeof *p);
-
-	if (!p) die("%s", "out of memory");
-	for (c = 0; c < 3; c++) { lo[c] = HUGE_VAL; hi[c] = -HUGE_VAL; }
-	for (i = 0; i < n; i++)
-		for (a = 0; a < 4; a++)
-			for (b = 0; b < 4; b++)
-				for (c = 0; c < 3; c++) {
-					if (d[i].b[a][b][c] < lo[c]) lo[c] = d[i].b[a][b][c];
-					if (d[i].b[a][b][c] > hi[c]) hi[c] = d[i].b[a][b][c];
-				}
-	for (c = 0; c < 3; c++)
-		if ((hi[c] - lo[c]) / 2 > half) half = (hi[c] - lo[c]) / 2;
-	if (half <= 0) die("%s", "degenerate scene (zero extent)");
-	while (half * scale * 2 <= PL_WORKING_RADIUS) scale *= 2;
-	while (half * scale > PL_WORKING_RADIUS) scale /= 2;
-	for (i = 0; i < n; i++)
-		for (a = 0; a < 4; a++)
-			for (b = 0; b < 4; b++) {
-				p[i].b[a][b].x = to_q16((d[i].b[a][b][0] - (lo[0] + hi[0]) / 2) * scale);
-				p[i].b[a][b].y = to_q16((d[i].b[a][b][1] - (lo[1] + hi[1]) / 2) * scale);
-				p[i].b[a][b].z = to_q16((d[i].b[a][b][2] - (lo[2] + hi[2]) / 2) * scale);
-			}
-	return p;
-}
-
-/* ---- bounds (patches by their control hulls, as pl_scene_bounds) ----------- */
-
-static void grow(pl_vec3 *lo, pl_vec3 *hi, pl_vec3 v)
-{
-	if (v.x < lo->x) lo->x = v.x;
-	if (v.y < lo->y) lo->y = v.y;
-	if (v.z < lo->z) lo->z = v.z;
-	if (v.x > hi->x) hi->x = v.x;
-	if (v.y > hi->y) hi->y = v.y;
-	if (v.z > hi->z) hi->z = v.z;
-}
-
-static void bounds(const pl_scene *s, pl_vec3 *lo, pl_vec3 *hi)
-{
-	uint32_t i, j;
-	int a, b;
-	*lo = pl_vec3_make(PL_Q16_MAX, PL_Q16_MAX, PL_Q16_MAX);
-	*hi = pl_vec3_make(PL_Q16_MIN, PL_Q16_MIN, PL_Q16_MIN);
-	for (i = 0; i < s->nobj; i++) {
-		const pl_object *o = &s->obj[i];
-		if (o->mesh)
-			for (j = 0; j < o->mesh->npos; j++) grow(lo, hi, o->mesh->pos[j]);
-		if (o->patches)
-			for (j = 0; j < o->patches->n; j++)
-				for (a = 0; a < 4; a++)
-					for (b = 0; b < 4; b++) grow(lo, hi, o->patches->patch[j].b[a][b]);
-	}
 }
 
 /* ---- emitting C ------------------------------------------------------------ */
@@ -283,81 +181,113 @@ static void emit_header(FILE *f, const char *nm, const char *src, const pl_scene
 	        how, up, arena);
 }
 
+static const char *argv_dice(long d)
+{
+	static char b[24];
+	snprintf(b, sizeof b, "%ld", d);
+	return b;
+}
+
 static void usage(void)
 {
 	fprintf(stderr,
-	        "usage: %s FILE.bpt [-o OUT.c] [--header OUT.h] [--name NAME]\n"
-	        "       [--size WxH --algo METHOD [--format FMT] [--dice N]]\n", prog);
+	        "usage: %s FILE... [-o OUT.c] [--header OUT.h] [--name NAME]\n"
+	        "       [--size WxH --algo METHOD [--format FMT] [--order raster|interlaced] [--dice N]]\n",
+	        prog);
 	exit(2);
+}
+
+/* pl_render_arena_bytes() checks the port like pl_render() does: it needs a line
+** operation, though nothing is sent. */
+static int no_line(void *ctx, int32_t y, const uint8_t *px, size_t nbytes)
+{
+	(void)ctx; (void)y; (void)px; (void)nbytes;
+	return PL_ERR_UNSUPPORTED;
+}
+
+/* Fills *bytes with what pl_render_arena_bytes() says for the default view and
+** options of this size, method, format, order and dice. */
+static int arena_bytes(const pl_scene *s, const char *algo, long w, long h, pl_format fmt,
+                       pl_order order, long dice, size_t *bytes)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	static const pl_port_ops no_ops = { 0, no_line, 0, 0, 0 };
+
+	pl_render_opts_default(&o);
+	o.method = pl_method_find(algo);
+	if (!o.method) die("no method %s in this build", algo);
+	if (dice > 0) o.dice = (uint32_t)dice;
+	if (w <= 0 || h <= 0 || w > PL_MAX_WIDTH || h > PL_MAX_HEIGHT) die("%s", "--size out of range");
+	pl_view_fit(&v, s, (int32_t)w, (int32_t)h);
+	memset(&port, 0, sizeof port);
+	port.ops = &no_ops;   /* only format, order and line_buffers matter */
+	port.format = fmt;
+	port.order = order;
+	port.line_buffers = 1;
+	return pl_render_arena_bytes(s, &v, &o, &port, bytes);
 }
 
 int main(int argc, char **argv)
 {
-	const char *in = 0, *out = 0, *hdr = 0, *name = "scene", *algo = 0, *fmt = "rgb565";
+	const char *out = 0, *hdr = 0, *name = "scene", *algo = 0;
+	const char *paths[64];
+	unsigned npaths = 0;
 	long w = 0, h = 0, dice = 0;
-	unsigned long arena = 0;
-	char how[160] = "not computed (no --algo)";
-	dpatch *dp;
-	pl_patch *pp;
-	pl_patchset ps;
-	pl_object obj;
-	pl_material mat;
-	pl_scene s;
+	size_t arena = 0;
+	char how[200] = "not computed (no --algo)";
+	pl_format fmt = PL_FMT_RGB565;
+	pl_order order = PL_ORDER_RASTER;
+	pl_file_scene fs;
+	pl_file_msg msg;
 	FILE *f;
-	int i;
+	int i, err;
 
 	for (i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "-o") && i + 1 < argc) out = argv[++i];
 		else if (!strcmp(argv[i], "--header") && i + 1 < argc) hdr = argv[++i];
 		else if (!strcmp(argv[i], "--name") && i + 1 < argc) name = argv[++i];
 		else if (!strcmp(argv[i], "--algo") && i + 1 < argc) algo = argv[++i];
-		else if (!strcmp(argv[i], "--format") && i + 1 < argc) fmt = argv[++i];
-		else if (!strcmp(argv[i], "--dice") && i + 1 < argc) dice = strtol(argv[++i], 0, 10);
+		else if (!strcmp(argv[i], "--format") && i + 1 < argc) {
+			if (pl_format_parse(argv[++i], &fmt) != 0) die("unknown format %s", argv[i]);
+		} else if (!strcmp(argv[i], "--order") && i + 1 < argc) {
+			i++;
+			if (!strcmp(argv[i], "raster")) order = PL_ORDER_RASTER;
+			else if (!strcmp(argv[i], "interlaced")) order = PL_ORDER_INTERLACED;
+			else die("unknown order %s", argv[i]);
+		} else if (!strcmp(argv[i], "--dice") && i + 1 < argc) dice = strtol(argv[++i], 0, 10);
 		else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%ldx%ld", &w, &h) != 2 || w <= 0 || h <= 0) usage();
 		} else if (argv[i][0] == '-') usage();
-		else if (!in) in = argv[i];
-		else usage();
+		else if (npaths < sizeof paths / sizeof paths[0]) paths[npaths++] = argv[i];
+		else die("%s", "too many input files");
 	}
-	if (!in) usage();
-	(void)dice;
-	(void)fmt;
+	if (!npaths || (algo && (w <= 0 || h <= 0))) usage();
+	for (i = 0; name[i]; i++)
+		if (!(isalnum((unsigned char)name[i]) || name[i] == '_') || (i == 0 && isdigit((unsigned char)name[0])))
+			die("--name %s is not a C identifier", name);
 
-	memset(&ps, 0, sizeof ps);
-	memset(&obj, 0, sizeof obj);
-	memset(&s, 0, sizeof s);
-	dp = read_bpt(in, &ps.n);
-	pp = to_working(dp, ps.n);
-	ps.patch = pp;
-	obj.patches = &ps;
-	/* the default material of scene.h: 0.8 grey, ks 0.3, n 20, opaque */
-	memset(&mat, 0, sizeof mat);
-	mat.r[0] = mat.r[1] = mat.r[2] = (pl_q30)(0.8 * PL_Q30_ONE + 0.5);
-	mat.ks = (pl_q30)(0.3 * PL_Q30_ONE + 0.5);
-	mat.n = 20;
-	mat.ior = PL_Q16_ONE;
-	s.obj = &obj;
-	s.nobj = 1;
-	s.mat = &mat;
-	s.nmat = 1;
-	bounds(&s, &s.lo, &s.hi);
-
+	err = pl_file_load(&fs, paths, npaths, &msg);
+	if (err) die("%s", msg.text);
 	if (algo) {
-		/* Interim: the core cannot size a render yet. */
-		snprintf(how, sizeof how, "--algo %s --size %ldx%ld: not available in this build", algo, w, h);
+		err = arena_bytes(&fs.scene, algo, w, h, fmt, order, dice, &arena);
+		if (err) die("pl_render_arena_bytes failed: %s", pl_err_str(err));
+		snprintf(how, sizeof how, "--algo %s --size %ldx%ld --format %s --order %s --dice %s",
+		         algo, w, h, pl_format_name(fmt), order == PL_ORDER_RASTER ? "raster" : "interlaced",
+		         dice > 0 ? argv_dice(dice) : "default");
 	}
 
 	f = out ? fopen(out, "w") : stdout;
 	if (!f) die("cannot write %s", out);
-	emit_scene(f, name, in, &s);
+	emit_scene(f, name, paths[0], &fs.scene);
 	if (out && fclose(f) != 0) die("error writing %s", out);
 	if (hdr) {
 		f = fopen(hdr, "w");
 		if (!f) die("cannot write %s", hdr);
-		emit_header(f, name, in, &s, arena, how);
+		emit_header(f, name, paths[0], &fs.scene, (unsigned long)arena, how);
 		if (fclose(f) != 0) die("error writing %s", hdr);
 	}
-	free(pp);
-	free(dp);
+	pl_file_scene_free(&fs);
 	return 0;
 }
