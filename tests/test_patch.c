@@ -918,6 +918,25 @@ static void test_bounds(void)
 
 /* ---- normals -------------------------------------------------------------------- */
 
+/* The two double references agree: derivative-basis form (via M) and difference
+** form (no M). */
+static void test_references(void)
+{
+	double worst = 0;
+	int it, c;
+	for (it = 0; it < 2000; it++) {
+		pl_patch p;
+		double s = urand(), t = urand(), ds[3], dt[3], es[3], et[3];
+		random_patch(&p, 16 << 16);
+		ref_eval(&p, s, t, 1, 0, ds);
+		ref_eval(&p, s, t, 0, 1, dt);
+		ref_tangents(&p, s, t, es, et);
+		for (c = 0; c < 3; c++)
+			worst = fmax(worst, fmax(fabs(ds[c] - es[c]), fabs(dt[c] - et[c])));
+	}
+	CHECK_MSG(worst * ONE16 < 1e-6, "%g LSB", worst * ONE16);
+}
+
 static void test_normal_random(void)
 {
 	double e_n = 0, e_p = 0, e_t = 0, lenerr = 0;
@@ -1193,6 +1212,7 @@ int main(void)
 	RUN(test_coons);
 	RUN(test_split);
 	RUN(test_bounds);
+	RUN(test_references);
 	RUN(test_normal_random);
 	RUN(test_normal_degenerate);
 	RUN(test_point_normal_band);

@@ -13,10 +13,13 @@
 ** parameter. Everything is integer arithmetic with 64-bit intermediates; no input
 ** gives undefined behaviour (results that do not fit saturate).
 **
-** Accuracy (measured by tests/test_patch.c against double precision): values
-** within 1 LSB, derivatives within about 1 LSB of the exact result, for control
-** points within +-64 units; larger patches lose precision in proportion (the
-** evaluator keeps 2^63 headroom adaptively). Normals: see pl_patch_normal().
+** Accuracy (measured by tests/test_patch.c against double precision on random and
+** teapot patches): values within 0.51 LSB of the exact result, first derivatives
+** within 0.6 LSB, second and third within 0.75 LSB for control points within +-16
+** units (1.3 LSB within +-64). Beyond about +-32 units (third derivatives) or
+** +-128 (first) the evaluator shifts its intermediate values to keep 64-bit
+** headroom and the error grows in proportion (any int32 input is still safe).
+** Normals: see pl_patch_normal().
 */
 #ifndef PATCHLINE_PATCH_H
 #define PATCHLINE_PATCH_H
@@ -29,16 +32,23 @@ typedef struct pl_coons { pl_vec3 p[4][4]; } pl_coons;  /* Coons [P] (eq. B.1) *
 /* --- cubic curves (Appendix A) --- */
 
 /* Bezier control points of the Hermite cubic with end points p0, p1 and end
-** tangents d0, d1 (b0 = p0, b1 = p0 + d0/3, b2 = p1 - d1/3, b3 = p1), rounded. */
+** tangents d0, d1 (b0 = p0, b1 = p0 + d0/3, b2 = p1 - d1/3, b3 = p1), each rounded
+** to nearest once, saturating. */
 void pl_hermite_to_bezier(pl_vec3 p0, pl_vec3 p1, pl_vec3 d0, pl_vec3 d1, pl_vec3 b[4]);
-/* The inverse: end points and tangents (d0 = 3(b1 - b0), d1 = 3(b3 - b2)). */
+/* The inverse: end points and tangents (d0 = 3(b1 - b0), d1 = 3(b3 - b2)), exact
+** (saturating). Bezier -> Hermite -> Bezier is exact; Hermite -> Bezier -> Hermite
+** moves tangents by at most 1 LSB. */
 void pl_bezier_to_hermite(const pl_vec3 b[4], pl_vec3 *p0, pl_vec3 *p1, pl_vec3 *d0, pl_vec3 *d1);
 
-/* Value and derivatives of the Bezier cubic b at s: out[k] = d^k Q / ds^k,
-** k = 0..order (order <= 3). Rounded to nearest, saturating. */
+/* Value and derivatives of the Bezier cubic b at s (clamped to [0, 1]):
+** out[k] = d^k Q / ds^k, k = 0..order (order > 3 is taken as 3; the rest of out is
+** left untouched). Exact 64-bit sums rounded once to nearest (error <= 0.53 LSB
+** measured), saturating; for any int32 input. */
 void pl_cubic_eval(const pl_vec3 b[4], pl_q30 s, unsigned order, pl_vec3 *out);
 
-/* Splits the cubic at s (de Casteljau): left covers [0, s], right [s, 1]. */
+/* Splits the cubic at s (de Casteljau): left covers [0, s], right [s, 1]. Each new
+** point is one rounded Bernstein blend of b (<= 0.5 LSB), left[3] == right[0]
+** exactly; left or right may be b itself. */
 void pl_cubic_split(const pl_vec3 b[4], pl_q30 s, pl_vec3 left[4], pl_vec3 right[4]);
 
 /* --- bicubic patches (Appendices B, C) --- */
@@ -79,8 +89,9 @@ int pl_patch_normal(const pl_patch *p, pl_q30 s, pl_q30 t, pl_nvec3 *n);
 ** 3 for second-order singular points). Cheaper but only as precise as the Q16.16
 ** derivatives: where |dQ/ds x dQ/dt| is within 2^10 of its rounding noise (tangents
 ** of a few LSB, i.e. within ~2^-11 in parameter of a collapsed edge) and the Taylor
-** term predicts a degenerate place nearby, it returns that limit; the error there
-** is up to ~1e-3 rad. Use pl_patch_normal() where that matters. */
+** term predicts a degenerate place nearby, it returns that limit; the error in
+** that band is up to ~2e-3 rad (1.5e-3 measured on the teapot), exact limit at the
+** edge itself. Use pl_patch_normal() where that matters. */
 int pl_patch_point_normal(const pl_patch_point *pt, pl_nvec3 *n);
 
 /* Coons [P] to Bezier [B] (eq. C.7, B = [A][P][A]^T) and back (eq. C.8). The first
