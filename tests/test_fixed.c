@@ -24,6 +24,17 @@ static int32_t rnd32_mag(void)
 	int32_t v = (int32_t)((uint32_t)(rnd64() >> 32) >> (31 - bits));
 	return (rnd64() & 1) ? -v : v;
 }
+/* v >> (random shift below m), the two draws in a fixed order */
+static uint64_t rnd_shr(unsigned m)
+{
+	uint64_t v = rnd64();
+	return v >> (rnd64() % m);
+}
+static int64_t rnd_sshr(unsigned m)
+{
+	int64_t v = (int64_t)rnd64();
+	return pl_asr64(v, (unsigned)(rnd64() % m));
+}
 static double unif(void) { return (double)(rnd64() >> 11) / 9007199254740992.0; }
 
 static const int32_t extremes[] = {
@@ -102,7 +113,7 @@ static void test_inline_helpers(void)
 	CHECK_EQ(pl_div64_round(-1, 0, NULL), INT64_MIN);
 	CHECK_EQ(pl_div64_round(0, 0, NULL), 0);
 	for (i = 0; i < 20000; i++) {
-		int64_t n = (int64_t)rnd64() >> (rnd64() % 40), d = (int64_t)rnd64() >> (rnd64() % 63);
+		int64_t n = rnd_sshr(40), d = rnd_sshr(63);
 		if (d == 0 || (n == INT64_MIN && d == -1))
 			continue;
 		o = 0;
@@ -229,9 +240,9 @@ static void test_sqrt(void)
 	CHECK_EQ(pl_isqrt64(UINT64_MAX), UINT32_MAX);
 	for (i = 0; i < 300000; i++) {
 		uint32_t r;
-		v = rnd64() >> (rnd64() % 64);
+		v = rnd_shr(64);
 		if (i % 3 == 0) {                   /* squares and their neighbours */
-			uint64_t s = (rnd64() >> 32) >> (rnd64() % 32);
+			uint64_t s = rnd_shr(32) >> 32;
 			v = s * s + (uint64_t)(i % 9) / 3 - 1;
 		}
 		r = pl_isqrt64(v);
@@ -325,8 +336,7 @@ static void test_normalize(void)
 		k = (int)(rnd64() % 33);
 		X = (int64_t)x * ((int64_t)1 << k); Y = (int64_t)y * ((int64_t)1 << k);
 		Z = (int64_t)z * ((int64_t)1 << k);
-		if (i & 8) { X = (int64_t)rnd64() >> (rnd64() % 64); Y = (int64_t)rnd64() >> (rnd64() % 64);
-		             Z = (int64_t)rnd64() >> (rnd64() % 64); }
+		if (i & 8) { X = rnd_sshr(64); Y = rnd_sshr(64); Z = rnd_sshr(64); }
 		if (!X && !Y && !Z)
 			continue;
 		pl_normalize64_q30(X, Y, Z, o);
