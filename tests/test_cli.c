@@ -95,7 +95,7 @@ static int header_is(const char *path, const char *want)
 	return ok;
 }
 
-static int read_pnm(const char *path, pl_file_pnm *img)
+static int read_pnm(const char *path, pl_file_image *img)
 {
 	pl_file_msg msg;
 	int err = pl_file_read_pnm(path, img, &msg);
@@ -107,21 +107,21 @@ static int read_pnm(const char *path, pl_file_pnm *img)
 /* Pixels where two id images differ (-1 if they cannot be compared). */
 static long id_diff(const char *a, const char *b)
 {
-	pl_file_pnm x, y;
+	pl_file_image x, y;
 	long n = 0;
 	size_t i;
 	if (read_pnm(a, &x))
 		return -1;
 	if (read_pnm(b, &y)) {
-		pl_file_pnm_free(&x);
+		pl_file_image_free(&x);
 		return -1;
 	}
 	if (x.w != y.w || x.h != y.h || x.channels != y.channels)
 		n = -1;
 	for (i = 0; n >= 0 && i < (size_t)x.w * (size_t)x.h * (size_t)x.channels; i++)
 		n += x.v[i] != y.v[i];
-	pl_file_pnm_free(&x);
-	pl_file_pnm_free(&y);
+	pl_file_image_free(&x);
+	pl_file_image_free(&y);
 	return n;
 }
 
@@ -129,7 +129,7 @@ static long id_diff(const char *a, const char *b)
 
 static void test_contract(void)
 {
-	pl_file_pnm id, nrm;
+	pl_file_image id, nrm;
 	size_t i;
 	long covered = 0, units = 0, facing = 0, bg_black = 1, in_range = 1;
 	int rc = run("teapot --size 64x48 --id-out %T/a.pgm --normal-out %T/n.ppm -o %T/o.ppm");
@@ -141,7 +141,7 @@ static void test_contract(void)
 	if (rc != 0 || read_pnm(tmp("a.pgm"), &id))
 		return;
 	if (read_pnm(tmp("n.ppm"), &nrm)) {
-		pl_file_pnm_free(&id);
+		pl_file_image_free(&id);
 		return;
 	}
 	CHECK(id.w == 64 && id.h == 48 && nrm.channels == 3);
@@ -165,13 +165,13 @@ static void test_contract(void)
 	CHECK(id.v[0] == 0 && id.v[64 * 48 - 1] == 0);   /* corners are background */
 	CHECK_MSG(units >= covered * 99 / 100, "%ld of %ld normals are unit", units, covered);
 	CHECK_MSG(facing >= covered * 99 / 100, "%ld of %ld normals face the viewer", facing, covered);
-	pl_file_pnm_free(&id);
-	pl_file_pnm_free(&nrm);
+	pl_file_image_free(&id);
+	pl_file_image_free(&nrm);
 }
 
 static void test_stats(void)
 {
-	pl_file_pnm id;
+	pl_file_image id;
 	long nz = 0;
 	size_t i;
 	const char *c;
@@ -186,7 +186,7 @@ static void test_stats(void)
 		for (i = 0; i < (size_t)id.w * (size_t)id.h; i++)
 			nz += id.v[i] != 0;
 		CHECK_MSG(atol(c + 9) == nz, "covered=%ld, %ld ids", atol(c + 9), nz);
-		pl_file_pnm_free(&id);
+		pl_file_image_free(&id);
 	}
 }
 
@@ -255,7 +255,7 @@ static void test_world_units(void)
 
 static void test_scenes(void)
 {
-	pl_file_pnm id;
+	pl_file_image id;
 	size_t i;
 	unsigned max = 0, seen = 0;
 	int rc = run("tests/data/cube.obj --eye 3,-4,2.5 --size 64x48 --id-out %T/cube.pgm -o %T/cube.png");
@@ -269,7 +269,7 @@ static void test_scenes(void)
 		CHECK(max <= 7);
 		/* from (3, -4, 2.5): top (2), front (3) and right (4) */
 		CHECK_MSG((seen & 0x1C) == 0x1C, "ids seen 0x%x", seen);
-		pl_file_pnm_free(&id);
+		pl_file_image_free(&id);
 	}
 	rc = run("teapot tests/data/cube.obj tests/data/tiny.cpt --size 64x48 --id-out %T/m.pgm");
 	CHECK_MSG(rc == 0, "%s", err_text);
@@ -277,7 +277,7 @@ static void test_scenes(void)
 		for (max = 0, i = 0; i < (size_t)id.w * (size_t)id.h; i++)
 			max = id.v[i] > max ? id.v[i] : max;
 		CHECK(max <= 32 + 7 + 1);
-		pl_file_pnm_free(&id);
+		pl_file_image_free(&id);
 	}
 	/* a warning is one line and not an error */
 	rc = run("tests/data/bad/mtl_unknown.obj --size 32x24");
@@ -319,6 +319,26 @@ static void test_variants(void)
 	rc = run("--size 16x12 --material 1,0,0,0.5,50 --ambient 0 --light 0,-1,0 --point-light 1,-5,3 "
 	         "--eye 0,-10,2 --at 0,0,1 --up 0,0,1 --fov 40 --no-progress -o %T/l.ppm");
 	CHECK_MSG(rc == 0, "%s", err_text);
+}
+
+/* examples/plrender/teapot_bpt.c is what gen_teapot.sh makes of tests/data/teapot.bpt. */
+static void test_builtin_fresh(void)
+{
+	int st = system("sh examples/plrender/gen_teapot.sh | cmp -s - examples/plrender/teapot_bpt.c");
+	CHECK_MSG(st == 0, "examples/plrender/teapot_bpt.c is stale: run "
+	          "sh examples/plrender/gen_teapot.sh > examples/plrender/teapot_bpt.c");
+}
+
+static void test_progress(void)
+{
+	const char *last;
+	int rc = run("--size 32x24 --progress --stats");
+	CHECK_EQ(rc, 0);
+	CHECK(strchr(err_text, '\r') != NULL && strstr(err_text, "100%") != NULL);
+	last = strrchr(err_text, '\r');
+	CHECK(last && strstr(last, "algo=") != NULL && lines(err_text) == 1);
+	rc = run("--size 32x24 --no-progress");
+	CHECK(rc == 0 && err_text[0] == '\0');
 }
 
 static void test_help_version(void)
@@ -449,6 +469,8 @@ int main(void)
 		}
 	}
 	RUN(test_help_version);
+	RUN(test_builtin_fresh);
+	RUN(test_progress);
 	RUN(test_bad_options);
 	RUN(test_contract);
 	RUN(test_stats);

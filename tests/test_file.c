@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#include <png.h>
 #include "pltest.h"
 #include "patchline.h"
 #include "patchline/file.h"
@@ -98,6 +97,7 @@ static void check_patch_file(const char *name, uint32_t n)
 	CHECK_EQ(fs.scene.obj[0].patches->n, n);
 	CHECK_EQ(fs.scene.obj[0].id_base, 0);
 	CHECK_EQ(fs.scene.nmat, 1);
+	CHECK_EQ(pl_scene_check(&fs.scene), 0);   /* the core accepts what we built */
 	CHECK_EQ(fs.nwarn, 0);
 	/* the default material */
 	CHECK_EQ(fs.mat[0].r[0], (int32_t)lround(0.8 * 1073741824.0));
@@ -164,6 +164,8 @@ static void test_multi(void)
 	if (err)
 		return;
 	CHECK_EQ(fs.nprims, 32 + 26 + 7);
+	CHECK_EQ(pl_scene_check(&fs.scene), 0);
+	CHECK_EQ(pl_scene_prims(&fs.scene), 32 + 26 + 7);
 	CHECK_EQ(fs.scene.nobj, 3);
 	CHECK_EQ(fs.scene.obj[0].id_base, 0);
 	CHECK_EQ(fs.scene.obj[1].id_base, 32);
@@ -199,6 +201,7 @@ static void test_cube_obj(void)
 	if (err)
 		return;
 	CHECK_EQ(fs.nwarn, 0);
+	CHECK_EQ(pl_scene_check(&fs.scene), 0);
 	m = fs.scene.obj[0].mesh;
 	CHECK(m != NULL && fs.scene.obj[0].patches == NULL);
 	CHECK_EQ(m->nface, 7);
@@ -765,6 +768,15 @@ static int file_is(const char *path, const void *want, size_t n)
 	return ok;
 }
 
+static int file_is_prefix(const char *path, const char *want)
+{
+	size_t len;
+	char *b = slurp(path, &len);
+	int ok = b && len >= strlen(want) && memcmp(b, want, strlen(want)) == 0;
+	free(b);
+	return ok;
+}
+
 static void test_write_pnm(void)
 {
 	/* 3x2, stride 10 bytes (one byte of padding a row) */
@@ -774,7 +786,7 @@ static void test_write_pnm(void)
 	uint16_t c16[18];
 	uint8_t want[64];
 	pl_file_msg msg;
-	pl_file_pnm img;
+	pl_file_image img;
 	size_t n;
 	int i;
 	CHECK_EQ(pl_file_write_ppm(tmp("a.ppm"), 3, 2, rgb, 10, &msg), 0);
@@ -793,7 +805,7 @@ static void test_write_pnm(void)
 	CHECK_EQ(pl_file_read_pnm(tmp("a.pgm"), &img, &msg), 0);
 	CHECK(img.w == 3 && img.h == 2 && img.channels == 1 && img.maxval == 65535);
 	CHECK(img.v && memcmp(img.v, v16, sizeof v16) == 0);
-	pl_file_pnm_free(&img);
+	pl_file_image_free(&img);
 	for (i = 0; i < 18; i++)
 		c16[i] = (uint16_t)(i * 3000 + 1);
 	CHECK_EQ(pl_file_write_ppm16(tmp("b.ppm"), 3, 2, c16, &msg), 0);
@@ -809,10 +821,10 @@ static void test_write_pnm(void)
 	}
 	CHECK_EQ(pl_file_read_pnm(tmp("b.ppm"), &img, &msg), 0);
 	CHECK(img.channels == 3 && img.v && memcmp(img.v, c16, sizeof c16) == 0);
-	pl_file_pnm_free(&img);
+	pl_file_image_free(&img);
 	CHECK_EQ(pl_file_read_pnm(tmp("a.ppm"), &img, &msg), 0);
 	CHECK(img.maxval == 255 && img.v && img.v[3] == 4 && img.v[9] == 10);
-	pl_file_pnm_free(&img);
+	pl_file_image_free(&img);
 	/* reading bad files */
 	{
 		FILE *f = fopen(tmp("short.pgm"), "wb");
@@ -864,22 +876,23 @@ static void test_write_pfm(void)
 
 static void test_write_png(void)
 {
-	uint8_t rgb[5 * 4 * 3], back[5 * 4 * 3];
-	png_image im;
+	uint8_t rgb[5 * 4 * 3];
+	pl_file_image im;
 	pl_file_msg msg;
-	int i;
+	int i, same = 1;
 	for (i = 0; i < 60; i++)
 		rgb[i] = (uint8_t)(i * 17);
 	CHECK_EQ(pl_file_write_png(tmp("a.png"), 5, 4, rgb, 15, &msg), 0);
-	memset(&im, 0, sizeof im);
-	im.version = PNG_IMAGE_VERSION;
-	CHECK(png_image_begin_read_from_file(&im, tmp("a.png")) != 0);
-	CHECK(im.width == 5 && im.height == 4);
-	CHECK((im.format & PNG_FORMAT_FLAG_COLOR) && !(im.format & PNG_FORMAT_FLAG_ALPHA));
-	im.format = PNG_FORMAT_RGB;
-	CHECK(png_image_finish_read(&im, NULL, back, 15, NULL) != 0);
-	CHECK(memcmp(rgb, back, sizeof rgb) == 0);
-	png_image_free(&im);
+	CHECK(file_is_prefix(tmp("a.png"), "\x89PNG\r\n\x1a\n"));
+	CHECK_EQ(pl_file_read_png(tmp("a.png"), &im, &msg), 0);
+	CHECK(im.w == 5 && im.h == 4 && im.channels == 3 && im.maxval == 255);
+	for (i = 0; im.v && i < 60; i++)
+		same &= im.v[i] == rgb[i];
+	CHECK(im.v && same);
+	pl_file_image_free(&im);
+	CHECK_EQ(pl_file_read_png(tmp("a.ppm"), &im, &msg), PL_ERR_PARSE);
+	CHECK_EQ(pl_file_read_png(tmp("nothing.png"), &im, &msg), PL_ERR_IO);
+	CHECK(im.v == NULL);
 }
 
 static void test_write_image(void)
@@ -887,7 +900,7 @@ static void test_write_image(void)
 	/* rgb565 3x2, little-endian words, stride 8 */
 	uint8_t px[16], want[9], row[9];
 	pl_file_msg msg;
-	pl_file_pnm img;
+	pl_file_image img;
 	int i, y, ok = 1;
 	for (i = 0; i < 16; i++)
 		px[i] = (uint8_t)(i * 37 + 5);
@@ -901,8 +914,16 @@ static void test_write_image(void)
 		ok &= memcmp(row, want, 9) == 0;
 	}
 	CHECK(ok);
-	pl_file_pnm_free(&img);
+	pl_file_image_free(&img);
 	CHECK_EQ(pl_file_write_image(tmp("c.PNG"), PL_FMT_MONO1, 3, 2, px, 1, &msg), 0);
+	CHECK_EQ(pl_file_read_png(tmp("c.PNG"), &img, &msg), 0);
+	for (y = 0; y < 2 && img.v; y++) {
+		pl_pixel_unpack_line(PL_FMT_MONO1, 3, px + y, want);
+		for (i = 0; i < 9; i++)
+			ok &= img.v[y * 9 + i] == want[i];
+	}
+	CHECK(img.v && ok);
+	pl_file_image_free(&img);
 	CHECK_EQ(pl_file_write_image(tmp("c.bmp"), PL_FMT_RGB888, 3, 2, px, 9, &msg), PL_ERR_ARG);
 	CHECK(strstr(msg.text, "c.bmp: ") != NULL);
 	CHECK_EQ(pl_file_write_image(tmp("c.ppm"), PL_FMT_COUNT, 3, 2, px, 9, &msg), PL_ERR_ARG);

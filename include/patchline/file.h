@@ -221,17 +221,22 @@ int pl_file_write_pfm(const char *path, int32_t w, int32_t h, const float *v,
 
 /* --- reading images back (tests, comparisons) -------------------------------- */
 
-/* A binary PNM read back: P5 (1 channel) or P6 (3), maxval 1..65535. */
-typedef struct pl_file_pnm {
+/* An image read back: 1 channel (P5) or 3 (P6, PNG as 8-bit RGB). */
+typedef struct pl_file_image {
 	int32_t w, h;
 	int channels;       /* 1 or 3 */
-	unsigned maxval;
+	unsigned maxval;    /* 1..65535 (PNG: 255) */
 	uint16_t *v;        /* w * h * channels samples, row by row (malloc'd) */
-} pl_file_pnm;
+} pl_file_image;
 
-/* Reads a P5 or P6 file (comments in the header allowed). Returns 0, PL_ERR_IO,
-** PL_ERR_PARSE (bad header, short data) or PL_ERR_NOMEM. */
-int pl_file_read_pnm(const char *path, pl_file_pnm *img, pl_file_msg *msg);
-void pl_file_pnm_free(pl_file_pnm *img);
+/* Reads a binary P5 or P6 file, maxval 1..65535 (comments in the header
+** allowed). Returns 0, PL_ERR_IO, PL_ERR_PARSE (bad header, short data) or
+** PL_ERR_NOMEM. */
+int pl_file_read_pnm(const char *path, pl_file_image *img, pl_file_msg *msg);
+/* Reads any PNG (libpng), converted to 8-bit RGB. Returns 0, PL_ERR_IO (cannot
+** open), PL_ERR_PARSE (not a PNG or corrupt) or PL_ERR_NOMEM. */
+int pl_file_read_png(const char *path, pl_file_image *img, pl_file_msg *msg);
+/* Frees img->v and empties img. */
+void pl_file_image_free(pl_file_image *img);
 
 #endif

@@ -377,7 +377,7 @@ static long header_num(const uint8_t *b, size_t n, size_t *i)
 	return digits ? v : -1;
 }
 
-int pl_file_read_pnm(const char *path, pl_file_pnm *img, pl_file_msg *msg)
+int pl_file_read_pnm(const char *path, pl_file_image *img, pl_file_msg *msg)
 {
 	uint8_t *b = NULL;
 	size_t n = 0, i = 2, count, k, bytes;
@@ -423,7 +423,51 @@ int pl_file_read_pnm(const char *path, pl_file_pnm *img, pl_file_msg *msg)
 	return 0;
 }
 
-void pl_file_pnm_free(pl_file_pnm *img)
+int pl_file_read_png(const char *path, pl_file_image *img, pl_file_msg *msg)
+{
+	png_image im;
+	uint8_t *px;
+	size_t n, k;
+	FILE *f;
+	memset(img, 0, sizeof *img);
+	f = fopen(path, "rb");   /* tells a missing file from a bad one */
+	if (!f)
+		return pl_file_fail(msg, PL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+	fclose(f);
+	memset(&im, 0, sizeof im);
+	im.version = PNG_IMAGE_VERSION;
+	if (!png_image_begin_read_from_file(&im, path))
+		return pl_file_fail(msg, PL_ERR_PARSE, "%s: PNG: %s", path, im.message);
+	im.format = PNG_FORMAT_RGB;
+	if (im.width == 0 || im.height == 0 || im.width > 1u << 20 || im.height > 1u << 20) {
+		png_image_free(&im);
+		return pl_file_fail(msg, PL_ERR_PARSE, "%s: PNG: bad size", path);
+	}
+	n = (size_t)im.width * im.height * 3;
+	px = malloc(n);
+	img->v = malloc(n * sizeof *img->v);
+	if (!px || !img->v) {
+		free(px);
+		png_image_free(&im);
+		pl_file_image_free(img);
+		return pl_file_fail(msg, PL_ERR_NOMEM, "%s: out of memory", path);
+	}
+	if (!png_image_finish_read(&im, NULL, px, 0, NULL)) {
+		free(px);
+		pl_file_image_free(img);
+		return pl_file_fail(msg, PL_ERR_PARSE, "%s: PNG: %s", path, im.message);
+	}
+	for (k = 0; k < n; k++)
+		img->v[k] = px[k];
+	free(px);
+	img->w = (int32_t)im.width;
+	img->h = (int32_t)im.height;
+	img->channels = 3;
+	img->maxval = 255;
+	return 0;
+}
+
+void pl_file_image_free(pl_file_image *img)
 {
 	free(img->v);
 	memset(img, 0, sizeof *img);
