@@ -989,6 +989,36 @@ static void test_normal_random(void)
 	CHECK_MSG(lenerr < 1e-8, "%g", lenerr);
 }
 
+/* Tiny patches (0.01 units, ~650 LSB across): pl_patch_normal keeps full precision;
+** point_normal is limited by its Q16 tangents but must not mistake them for a
+** degenerate place. */
+static void test_normal_tiny(void)
+{
+	double e_n = 0, e_p = 0;
+	int it;
+	for (it = 0; it < 2000; it++) {
+		pl_patch p;
+		pl_nvec3 n, m;
+		pl_patch_point pt;
+		double ref[3], ds[3], dt[3], cr[3];
+		pl_q30 s = irand(0, PL_Q30_ONE), t = irand(0, PL_Q30_ONE);
+		smooth_patch(&p, 0.01);
+		ref_tangents(&p, q30d(s), q30d(t), ds, dt);
+		cross3(ds, dt, cr);
+		if (norm3(cr) < 0.1 * norm3(ds) * norm3(dt))
+			continue;
+		ref_normal(&p, q30d(s), q30d(t), ref);
+		CHECK(pl_patch_normal(&p, s, t, &n) == 0);
+		e_n = fmax(e_n, nerr(n, ref));
+		pl_patch_eval(&p, s, t, 2, &pt);
+		CHECK(pl_patch_point_normal(&pt, &m) == 0);
+		e_p = fmax(e_p, nerr(m, ref));
+	}
+	printf("  tiny patches (0.01 units): pl_patch_normal max error %.2e, point_normal %.2e\n", e_n, e_p);
+	CHECK_MSG(e_n < 1e-6, "%g", e_n);
+	CHECK_MSG(e_p < 0.05, "%g", e_p);
+}
+
 /* Normals at and near the degenerate edges: the limit at the edge against the
 ** double normal just inside (1e-6), and points near the edge against double at
 ** the same point. */
@@ -1214,6 +1244,7 @@ int main(void)
 	RUN(test_bounds);
 	RUN(test_references);
 	RUN(test_normal_random);
+	RUN(test_normal_tiny);
 	RUN(test_normal_degenerate);
 	RUN(test_point_normal_band);
 	RUN(test_normal_extreme);
