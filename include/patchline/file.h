@@ -22,13 +22,16 @@
 **         their s-derivatives (s-tangents, twists). Converted with
 **         pl_patch_from_coons() after the move to working space (points are
 **         translated and scaled, tangents and twists only scaled).
-**   .obj  v, vn, vt (checked, unused), f with v, v/vt, v//vn, v/vt/vn corners,
+**   .obj  v (3 numbers; a 4th w or vertex colours are read and ignored), vn, vt
+**         (checked, unused), f with v, v/vt, v//vn, v/vt/vn corners,
 **         negative (relative) indices, convex polygons of >= 3 corners, o/g/s
 **         (accepted, ignored), mtllib / usemtl; comments, blank lines, CRLF.
 **         Indices must refer to elements defined earlier in the file.
 **   .mtl  newmtl, Kd (1 or 3 values), Ks (ks = the largest of the 3), Ns (n,
 **         rounded, clamped to [1, 1024]), d (transmit = 1 - d) or Tr (transmit =
-**         Tr), both clamped to [0, 1]; later lines win; other statements ignored.
+**         Tr), both clamped to [0, 1], "d -halo v" as d; Ni (ior, clamped to
+**         [1, 16]); later lines win; other statements (Ka, illum, map_* ...)
+**         ignored.
 **         A material starts as pl_material_default() (0.8 grey, ks 0.3, n 20).
 ** In patch files blank lines and lines starting with '#' are skipped too. The
 ** format is chosen by the extension (case-insensitive).

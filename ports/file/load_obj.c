@@ -230,8 +230,8 @@ static int load_mtllib(pl_file_scene *fs, pl_text *t, const char *ts, const char
 	err = pl_file_slurp(path, &buf, &len, &sub);
 	if (err == PL_ERR_IO) {
 		err = pl_file_warn(fs, t->msg, PL_ERR_IO,
-		                   "%s:%lu: material library '%s' not found (its materials are unknown): %s",
-		                   t->name, t->line, path, sub.text);
+		                   "%s:%lu: material library %s (its materials are unknown)",
+		                   t->name, t->line, sub.text);
 		free(path);
 		return err;
 	}
