@@ -493,7 +493,8 @@ int plr_parse_args(int argc, char **argv, plr_opts *o)
 		if (p->arg) {
 			if (eq) {
 				val = eq + 1;
-			} else if (i + 1 < argc) {
+			} else if (i + 1 < argc && strncmp(argv[i + 1], "--", 2) != 0) {
+				/* (a value may start with one '-': --eye -3,2,1) */
 				val = argv[++i];
 			} else {
 				plr_error("option %s needs an argument (%s)", p->name, p->arg);
