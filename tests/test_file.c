@@ -466,6 +466,7 @@ static const bad_case bad_cases[] = {
 	{ "no_corners.obj", PL_ERR_PARSE, 4, NULL, 0 },
 	{ "corner_slash.obj", PL_ERR_PARSE, 4, NULL, 0 },
 	{ "corner_four.obj", PL_ERR_PARSE, 4, NULL, 0 },
+	{ "face_corners.obj", PL_ERR_UNSUPPORTED, 14, NULL, 0 },
 	{ "normal_index.obj", PL_ERR_PARSE, 5, NULL, 0 },
 	{ "texcoord_index.obj", PL_ERR_PARSE, 4, NULL, 0 },
 	{ "vertex_word.obj", PL_ERR_PARSE, 2, NULL, 0 },

@@ -66,7 +66,9 @@
 **                       elements so far, or more negative than their count), a
 **                       face of fewer than 3 corners, a NUL byte, a scene without
 **                       any primitive
-**   PL_ERR_UNSUPPORTED  patch degrees other than "3 3", an unknown extension
+**   PL_ERR_UNSUPPORTED  patch degrees other than "3 3", an unknown extension, a
+**                       face of more than PL_FILE_MAX_CORNERS corners (ids are
+**                       per face, so faces are not split)
 **   PL_ERR_RANGE        NaN or infinite numbers; |coordinate| > PL_FILE_MAX_COORD
 **                       (1e15, also tangents and twists); more than PL_MAX_PRIMS
 **                       primitives or 65535 materials in the scene; a scene whose
@@ -106,6 +108,10 @@
 /* Largest |working coordinate| pl_file_point_to_working() gives: eye and lights
 ** may be up to ~2000 scene radii away and differences still fit Q16.16. */
 #define PL_FILE_MAX_WORKING 16383
+
+/* Most corners of an OBJ face: what pl_scene_check() accepts (clipping against
+** the six frustum planes may add one vertex each within PL_MAX_POLY_VERTS). */
+#define PL_FILE_MAX_CORNERS (PL_MAX_POLY_VERTS - 6)
 
 typedef struct pl_file_msg { char text[PL_FILE_MSG_MAX]; } pl_file_msg;
 

@@ -338,6 +338,10 @@ static int face(pl_file_scene *fs, pl_text *t, pl_fobj *o, const char *p, const 
 	if (n < 3)
 		return pl_text_fail(t, PL_ERR_PARSE, "face with %zu corner%s (at least 3 needed)", n,
 		                    n == 1 ? "" : "s");
+	if (n > PL_FILE_MAX_CORNERS)
+		return pl_text_fail(t, PL_ERR_UNSUPPORTED,
+		                    "face with %zu corners (this build draws at most %d: PL_MAX_POLY_VERTS - 6)",
+		                    n, PL_FILE_MAX_CORNERS);
 	if (pl_file_grow((void **)&o->fstart, &o->capfs, o->nface + 2, sizeof *o->fstart) ||
 	    pl_file_grow((void **)&o->fmat, &o->capfm, o->nface + 1, sizeof *o->fmat))
 		return pl_text_fail(t, PL_ERR_NOMEM, "out of memory");
