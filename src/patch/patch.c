@@ -10,8 +10,14 @@
 ** differences, int32 x int32 products) stays below 2^62; the bound is checked on the
 ** pass-1 results and, for patches whose coordinates are too large for that (beyond
 ** about +-32 units for third derivatives, +-128 for first derivatives), pass 1 is
-** rounded by `sh` more bits and the precision drops by that factor. Every output is rounded once
-** more (or twice when K > 1, at 2^-16 LSB) and saturated.
+** rounded by `sh` more bits and the precision drops by that factor. Every output
+** is rounded once more (or twice when K > 1, the first at 2^-16 LSB) and saturated.
+**
+** Normals (pl_patch_normal) use the same sums without the intermediate rounding to
+** a fixed format: each tangent keeps ~30 significant bits however small it is, and
+** at an edge collapsed to a point the vanishing factor is divided out of the
+** Bernstein sum exactly (see across_weights). Other singular points fall back to
+** the Taylor expansion of the cross product (normal_taylor).
 */
 #include "bezier.h"
 
