@@ -1,6 +1,10 @@
 /* The memory port (see include/patchline/mem.h). */
-#include <string.h>
 #include "patchline.h"
+#if defined(__STDC_HOSTED__) && __STDC_HOSTED__
+#include <string.h>
+#else
+void *memcpy(void *restrict d, const void *restrict s, size_t n);  /* no libc headers */
+#endif
 #include "patchline/mem.h"
 
 static int mem_frame_begin(void *ctx, const pl_frame_info *fi)
