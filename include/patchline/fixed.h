@@ -142,9 +142,10 @@ uint32_t pl_isqrt64(uint64_t v);
 pl_q16 pl_q16_sqrt(pl_q16 a, int *ovf);
 
 /* Normalises (x, y, z) (any common fixed format, any values, not all zero) into a
-** Q2.30 unit vector, error at most 2 LSB per component (measured: 1), each
-** component in [-2^30, 2^30]. Multiplies only (a Newton reciprocal square root),
-** no division. Returns 0, or -1 when the vector is zero (the output is then
+** Q2.30 unit vector, error at most 2 LSB per component (measured: 1.08), each
+** component in [-2^30, 2^30]. Multiplies only (a chord-table estimate and two
+** Newton steps of the reciprocal square root of the pre-shifted squared length,
+** all 32 x 32 -> 64-bit products), no division. Returns 0, or -1 when the vector is zero (the output is then
 ** (0, 0, 0)). */
 int pl_normalize_q30(int32_t x, int32_t y, int32_t z, pl_q30 out[3]);
 
@@ -154,16 +155,17 @@ int pl_normalize_q30(int32_t x, int32_t y, int32_t z, pl_q30 out[3]);
 int pl_normalize64_q30(int64_t x, int64_t y, int64_t z, pl_q30 out[3]);
 
 /* 1/sqrt(x) for x in Q2.30, x in [2^-2, 2): result Q2.30 in (0.707, 2], error at
-** most 2 LSB (measured: 1), multiplies only (renormalising interpolated normals,
+** most 2 LSB (measured: 0.82), multiplies only (renormalising interpolated normals,
 ** whose squared length is near 1). x <= 2^-2 (zero and negative included) gives
 ** the largest value, PL_Q30 just below 2 (INT32_MAX). */
 pl_q30 pl_q30_rsqrt(pl_q30 x);
 
 /* sin and cos of an angle in Q16.16 degrees (any value; reduced exactly modulo
-** 360), as Q2.30, error < 4e-9 (measured: at most 1 LSB = 9.3e-10). Exact at
-** multiples of 90 and at +-30 (sin) / +-60 (cos); sin is odd and cos even, bit for
-** bit. A 91-entry table (one per degree) and the angle-sum formula with a short
-** Taylor series for the remaining fraction of a degree. */
+** 360), as Q2.30, error < 4e-9 (measured: 0.5 LSB = 4.7e-10, i.e. correctly
+** rounded but for near-ties). Exact at multiples of 90 and at +-30 (sin) / +-60
+** (cos); exactly periodic, sin odd and cos even, sin x == cos(90 - x), bit for
+** bit. A 91-entry Q0.62 table (one per degree) and the angle-sum formula with
+** Taylor series for the remaining fraction of a degree, all in Q0.62. */
 void pl_sincos_deg(pl_q16 deg, pl_q30 *s, pl_q30 *c);
 
 /* tan of an angle in Q16.16 degrees as Q16.16, rounded to nearest. Any angle
@@ -171,8 +173,8 @@ void pl_sincos_deg(pl_q16 deg, pl_q30 *s, pl_q30 *c);
 ** +-90) saturates and sets *ovf, and so do odd multiples of 90 (to +max). */
 pl_q16 pl_tan_deg(pl_q16 deg, int *ovf);
 
-/* tan(deg / 2) as Q32.32, relative error < 1e-10 over the whole range (small
-** angles and angles near 90 included), for deg in Q16.16 degrees (any value; the
+/* tan(deg / 2) as Q32.32: 0.5 LSB plus a relative error below 1e-11 (measured:
+** 2e-13) over the whole range, small angles and angles near 90 included, for deg in Q16.16 degrees (any value; the
 ** half angle is reduced exactly modulo 180). An odd multiple of 180 (tan 90)
 ** gives INT64_MAX and sets *ovf; otherwise |result| < 2^55. Focal lengths:
 ** gluPerspective's f = cot(fovy / 2) = pl_tan_half_deg_q32(180 deg - fovy). */

@@ -68,8 +68,10 @@ typedef struct pl_camera {
 ** a point on the top plane of the frustum on image y = 0, the bottom one on
 ** y = H, left and right on x = 0 and x = W (the aspect is W / H). */
 
-/* Sets up the camera. fovy in Q16 degrees, width/height in [1, PL_MAX_*],
-** znear/zfar in working units. Returns 0, PL_ERR_ARG (NULL c, size), PL_ERR_GEOM
+/* Sets up the camera. fovy in Q16 degrees, width/height in [1, PL_MAX_*] (and
+** below 2 * PL_GUARD_PIXELS), znear/zfar in working units. Rotation as
+** pl_mat3_look_at(); focal rounded to Q16.16 from the Q32.32 cotangent; depth_a,
+** depth_b as in pl_camera_depth(). Returns 0, PL_ERR_ARG (NULL c, size), PL_ERR_GEOM
 ** (eye == at, up zero or parallel to at - eye (sine of the angle < 2^-20), fovy
 ** outside (0, 180), not 0 < near < far), or PL_ERR_RANGE when the focal length
 ** (H/2 cot(fovy/2)) does not fit Q16.16 or is below 2^-16, or when
@@ -90,10 +92,10 @@ pl_nvec3 pl_camera_dir_to_eye(const pl_camera *c, pl_nvec3 d);
 /* Eye-space point to image space: *ix, *iy in Q16.16 pixels (image y down) and its
 ** window depth: ix = cx + round(focal x_e / w), iy = cy - round(focal y_e / w),
 ** w = -z_e (each quotient rounded once, exactly). Returns 0, or PL_ERR_RANGE when
-** the point is in front of the near plane (w < znear) or its image coordinates
-** fall outside [-PL_GUARD_PIXELS, PL_GUARD_PIXELS]; the outputs are then still
-** written (clamped to the guard band; depth 0 for w < znear). Points beyond the
-** far plane project with depth PL_DEPTH_FAR. Every vertex pl_clip_polygon()
+** the point is in front of the near plane (w < znear; the outputs are then
+** (cx, cy) and depth 0) or its image coordinates fall outside
+** [-PL_GUARD_PIXELS, PL_GUARD_PIXELS] (they are then clamped to it). Points
+** beyond the far plane project with depth PL_DEPTH_FAR. Every vertex pl_clip_polygon()
 ** returns projects without error. */
 int pl_camera_project(const pl_camera *c, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d);
 

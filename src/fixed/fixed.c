@@ -13,9 +13,13 @@ static uint64_t mag64(int64_t v)
 	return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
 }
 
-/* Number of leading zero bits of v (64 for v == 0). */
+/* Number of leading zero bits of v (64 for v == 0). One instruction where the
+** target has one (a libgcc call would be slower than the search on RV32IMAC). */
 static unsigned clz64(uint64_t v)
 {
+#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__aarch64__))
+	return v ? (unsigned)__builtin_clzll(v) : 64;
+#else
 	unsigned n = 0;
 	if (v == 0)
 		return 64;
@@ -26,6 +30,7 @@ static unsigned clz64(uint64_t v)
 	if (!(v >> 62)) { n += 2; v <<= 2; }
 	if (!(v >> 63)) { n += 1; }
 	return n;
+#endif
 }
 
 /* The full 128-bit product a * b as (hi, lo). */
@@ -155,18 +160,22 @@ static uint32_t rsqrt_core(uint64_t m)
 		uint64_t y2q = (y2 + ((uint64_t)1 << 27)) >> 28;  /* Q4.32 */
 		uint64_t t = (((uint64_t)u * (uint32_t)y2q + 0x80000000u) >> 32) +
 		             (uint64_t)u * (uint32_t)(y2q >> 32); /* U y^2, Q.32 */
-		int64_t e = (int64_t)((uint64_t)1 << 32) - (int64_t)t;   /* |e| < 2^24 */
-		y = (uint32_t)((int64_t)y + pl_rshr64((int64_t)y * e, 33));
+		/* e = 1 - U y^2 in Q.32, |e| < 2^24; y += y e / 2, rounded (32x32 products) */
+		int neg = t > ((uint64_t)1 << 32);
+		uint32_t ae = (uint32_t)(neg ? t - ((uint64_t)1 << 32) : ((uint64_t)1 << 32) - t);
+		uint32_t dy = (uint32_t)(((uint64_t)y * ae + ((uint64_t)1 << 32)) >> 33);
+		y = neg ? y - dy : y + dy;
 	}
 	if (y > 0x80000000u)                     /* Y <= 2 */
 		y = 0x80000000u;
 	return y;
 }
 
-/* out[i] = c[i] / |c| in Q2.30 for magnitudes a[i] <= 2^31 with signs neg[i]. */
-static int normalize_mag(const uint64_t a[3], const int neg[3], pl_q30 out[3])
+/* out[i] = c[i] / |c| in Q2.30 for magnitudes a[i] <= 2^31 with signs neg[i].
+** All products are 32 x 32 -> 64 bits (one UMULL each on a Cortex-M4). */
+static int normalize_mag(const uint32_t a[3], const int neg[3], pl_q30 out[3])
 {
-	uint64_t s = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];   /* <= 3 * 2^62 */
+	uint64_t s = (uint64_t)a[0] * a[0] + (uint64_t)a[1] * a[1] + (uint64_t)a[2] * a[2];  /* <= 3 * 2^62 */
 	unsigned sh, k;
 	uint32_t y;
 	int i;
@@ -179,19 +188,19 @@ static int normalize_mag(const uint64_t a[3], const int neg[3], pl_q30 out[3])
 	/* 1/|c| = Y 2^(sh/2 - 62), so out = a Y 2^(sh/2 - 32); a Y <= 2^62 */
 	k = 32 - sh / 2;                         /* [1, 32] */
 	for (i = 0; i < 3; i++) {
-		int64_t v = pl_rshr64((int64_t)(a[i] * y), k);
+		uint64_t v = ((uint64_t)a[i] * y + ((uint64_t)1 << (k - 1))) >> k;
 		if (v > PL_Q30_ONE)
 			v = PL_Q30_ONE;
-		out[i] = (pl_q30)(neg[i] ? -v : v);
+		out[i] = neg[i] ? -(pl_q30)v : (pl_q30)v;
 	}
 	return 0;
 }
 
 int pl_normalize_q30(int32_t x, int32_t y, int32_t z, pl_q30 out[3])
 {
-	uint64_t a[3];
+	uint32_t a[3];
 	int neg[3];
-	a[0] = mag64(x); a[1] = mag64(y); a[2] = mag64(z);
+	a[0] = (uint32_t)mag64(x); a[1] = (uint32_t)mag64(y); a[2] = (uint32_t)mag64(z);
 	neg[0] = x < 0; neg[1] = y < 0; neg[2] = z < 0;
 	return normalize_mag(a, neg, out);
 }
@@ -199,20 +208,19 @@ int pl_normalize_q30(int32_t x, int32_t y, int32_t z, pl_q30 out[3])
 int pl_normalize64_q30(int64_t x, int64_t y, int64_t z, pl_q30 out[3])
 {
 	uint64_t a[3], mx;
+	uint32_t a32[3];
 	int neg[3], i;
-	unsigned bits;
+	unsigned bits, k = 0;
 	a[0] = mag64(x); a[1] = mag64(y); a[2] = mag64(z);
 	neg[0] = x < 0; neg[1] = y < 0; neg[2] = z < 0;
 	mx = a[0] > a[1] ? a[0] : a[1];
 	mx = mx > a[2] ? mx : a[2];
 	bits = 64 - clz64(mx);
-	if (bits > 31) {
-		/* round to 31 bits relative to the largest; results <= 2^31 */
-		unsigned k = bits - 31;
-		for (i = 0; i < 3; i++)
-			a[i] = (a[i] >> k) + ((a[i] >> (k - 1)) & 1u);
-	}
-	return normalize_mag(a, neg, out);
+	if (bits > 31)
+		k = bits - 31;
+	for (i = 0; i < 3; i++)   /* rounded to 31 bits relative to the largest: <= 2^31 */
+		a32[i] = (uint32_t)(k ? (a[i] >> k) + ((a[i] >> (k - 1)) & 1u) : a[i]);
+	return normalize_mag(a32, neg, out);
 }
 
 pl_q30 pl_q30_rsqrt(pl_q30 x)

@@ -137,6 +137,10 @@ int pl_clip_polygon(const pl_camera *c, const pl_clip_vert *in, int n, int nattr
 	if (!c || !in || !out || n < 3 || n > PL_MAX_POLY_VERTS - NPLANES || nattr < 0 ||
 	    nattr > PL_CLIP_ATTRS)
 		return 0;
+	/* what pl_camera_init() guarantees and the bounds above rely on */
+	if (c->focal <= 0 || c->znear <= 0 || c->zfar <= c->znear || c->cx < 0 ||
+	    c->cx >= GUARD_Q16 || c->cy < 0 || c->cy >= GUARD_Q16)
+		return 0;
 	for (k = 0; k < NPLANES; k++) {
 		pl_clip_vert *dst;
 		int nin = 0;
