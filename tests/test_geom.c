@@ -797,6 +797,7 @@ static void test_clip_floor(void)
 	pl_camera c;
 	pl_clip_vert in[4], out[PL_MAX_POLY_VERTS];
 	int n, i, far_cut = 0;
+	pl_q16 guard_max = 0;
 	pl_camera_init(&c, v3(0, 1.7, 0), v3(0, 1.5, -10), v3(0, 1, 0), PL_Q16(60), 640, 480, q16(0.1), q16(300));
 	in[0] = cvert(-20000, 0, -20000, 0, 0);
 	in[1] = cvert(20000, 0, -20000, 1 << 20, 0);
@@ -811,6 +812,8 @@ static void test_clip_floor(void)
 		pl_q16 ix, iy;
 		pl_depth d;
 		pl_camera_project(&c, out[i].e, &ix, &iy, &d);
+		if (abs(ix) > guard_max) guard_max = abs(ix);
+		if (abs(iy) > guard_max) guard_max = abs(iy);
 		if (out[i].e.z == -c.zfar) far_cut++;
 		/* the floor is below the horizon: never above the centre line - a bit */
 		CHECK_MSG(iy >= c.cy - PL_Q16(20), "floor vertex above horizon %g", dq(iy));
@@ -818,6 +821,8 @@ static void test_clip_floor(void)
 		CHECK(out[i].a[0] >= 0 && out[i].a[0] <= 1 << 20);
 	}
 	CHECK(far_cut >= 2);
+	/* cut at the guard band itself, not inside it */
+	CHECK_MSG(guard_max >= PL_Q16(PL_GUARD_PIXELS) - PL_Q16(2), "guard max %g", dq(guard_max));
 }
 
 static void test_clip_shared_and_degenerate(void)
