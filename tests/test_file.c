@@ -17,7 +17,7 @@ static char tmpdir[64];
 ** (a small ring, enough for the calls of one statement). */
 static const char *data(const char *name)
 {
-	static char ring[8][512];
+	static char ring[8][1024];
 	static unsigned k;
 	const char *dir = getenv("PL_TEST_DATA");
 	char *b = ring[k++ % 8];
@@ -505,7 +505,7 @@ static void test_bad_corpus(void)
 	size_t i;
 	DIR *d;
 	struct dirent *e;
-	char path[512];
+	char path[256];
 	for (i = 0; i < sizeof bad_cases / sizeof bad_cases[0]; i++) {
 		const bad_case *bc = &bad_cases[i];
 		const char *where = bc->where ? bc->where : bc->file;
