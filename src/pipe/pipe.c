@@ -120,7 +120,7 @@ pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy)
 	/* -p / |p| for the eye-space point p seen at (ix, iy): p is proportional to
 	** ((ix - cx) / F, -(iy - cy) / F, -1), so no depth is needed. */
 	pl_q30 u[3];
-	pl_normalize_q30(fr->cam.cx - ix, iy - fr->cam.cy, fr->cam.focal, u);
+	pl_normalize64_q30((int64_t)fr->cam.cx - ix, (int64_t)iy - fr->cam.cy, fr->cam.focal, u);
 	return (pl_nvec3){ u[0], u[1], u[2] };
 }
 
