@@ -177,7 +177,7 @@ PORTS_LIBS  := $(if $(wildcard ports/gud/*.c),-lusb-1.0 -llz4) $(if $(wildcard p
 FBDEMO      := $(BUILD)/bin/fbdemo
 FBDEMO_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/fbdemo/*.c)))
 VM_DIR      := $(BUILD)/vm
-VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c)
+VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c tests/vm/gudctl.c)
 VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c $(sort $(wildcard tests/vm/t_*.c)))
 VM_BINS     := $(VM_DIR)/bin/plvm $(VM_DIR)/bin/vmhost \
                $(if $(wildcard tests/vm/plvm_usb.c),$(VM_DIR)/bin/plvm-usb) \
@@ -219,7 +219,7 @@ $(VM_DIR)/bin/plvm-usb: $(BUILD)/obj/tests/vm/plvm_usb.o $(VM_COMMON) $(PORTSLIB
 	@mkdir -p $(dir $@)
 	$(CC) $^ $(PORTS_LIBS) -lm -o $@
 
-$(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o $(VM_COMMON) $(PORTSLIB) $(FILELIB) $(LIB)
+$(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o
 	@mkdir -p $(dir $@)
 	$(CC) -static $^ -llz4 -lpthread -lm -o $@
 
@@ -233,3 +233,54 @@ vm-bins: $(VM_BINS)
 # ends with "vm-test: fbdev=... v4l2=... usb=... gpio=... spi=..." (see tests/vm/).
 vm-test: $(VM_BINS)
 	@bash tests/vm/run.sh $(BUILD)
+
+# ---- firmware (issue 6) ---------------------------------------------------------
+# The core on emulated boards (examples/firmware/, tests/firmware/run.sh): Cortex-M3
+# mps2-an385, Cortex-M4 mps2-an386, RV32 qemu virt, lm3s6965evb with its SSD0323
+# OLED. `make firmware-test` builds the core for each target, links the images,
+# runs them under QEMU with a time limit, compares every frame byte for byte with
+# the host's and ends with one line "firmware: m3=... rv32=... oled=... flash=...
+# ram=... fps_watkins=... fps_hybrid=...". Needs qemu-system-arm, qemu-system-misc,
+# gcc-arm-none-eabi (+ libnewlib-arm-none-eabi) and gcc-riscv64-unknown-elf.
+# FW_PATTERN=1 runs the interim test pattern instead of pl_render (the chain
+# without the core). Not part of `make check` yet.
+FW_DIR      := $(BUILD)/firmware
+FW_PATTERN  ?= 0
+FW_TIMEOUT  ?= 300
+CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
+# Debian's RV32 toolchain has no libc headers: the firmware's own string.h;
+# -misa-spec=2.2 keeps CSR instructions in the base ISA with the rv32imac libgcc.
+CROSS_FWRV  := $(CROSS_RV32) -misa-spec=2.2 -Iexamples/firmware/libc
+FW_HOSTDEF  := $(if $(filter 1,$(FW_PATTERN)),-DFW_PATTERN)
+FW_TOOLS    := $(BUILD)/bin/scene2c $(FW_DIR)/fwref $(FW_DIR)/libinsn.so
+FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.a \
+               $(BUILD)/cross-fwrv32/libpatchline.a
+
+.PHONY: firmware firmware-test
+$(eval $(call example_rule,scene2c))
+all: $(BUILD)/bin/scene2c
+$(eval $(call cross_rule,m3,$(CROSS_M3),arm-none-eabi))
+$(eval $(call cross_rule,fwrv32,$(CROSS_FWRV),riscv64-unknown-elf))
+
+# The teapot as const data; the per-image arena headers are made by run.sh.
+$(FW_DIR)/scene/fw_scene.c: tests/data/teapot.bpt $(BUILD)/bin/scene2c
+	@mkdir -p $(dir $@)
+	$(BUILD)/bin/scene2c $< -o $@ --header $(FW_DIR)/scene/fw_scene.h --name fw
+
+$(FW_DIR)/fwref: tests/firmware/fwref.c examples/firmware/frame.c examples/firmware/pattern.c \
+                 examples/firmware/frame.h $(FW_DIR)/scene/fw_scene.c $(LIB)
+	$(CC) $(CPPFLAGS) -Iexamples/firmware -I$(FW_DIR)/scene $(CFLAGS_HOST) $(FW_HOSTDEF) \
+	  $(filter %.c,$^) $(LIB) -o $@
+
+# The instruction-counting QEMU plugin (declares the few plugin API calls it uses).
+$(FW_DIR)/libinsn.so: tests/firmware/insn.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -shared -fPIC \
+	  -fvisibility=hidden $< -o $@
+
+firmware: $(FW_TOOLS) $(FW_LIBS)
+
+firmware-test: firmware
+	@BUILD=$(BUILD) FW_DIR=$(FW_DIR) FW_PATTERN=$(FW_PATTERN) FW_TIMEOUT=$(FW_TIMEOUT) \
+	  CROSS_M3="$(CROSS_M3)" CROSS_M4="$(CROSS_ARM)" CROSS_RV="$(CROSS_FWRV)" \
+	  CPPFLAGS="$(CPPFLAGS)" sh tests/firmware/run.sh

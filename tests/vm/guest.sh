@@ -73,6 +73,29 @@ main)
 		input_types=0x0e,0x0e num_outputs=2,2 output_types=0x2,0x2 ||
 		plvm say "RESULT v4l2 FAIL insmod vivid"
 	run v4l2 v4l2
+
+	t "usb (dummy_hcd + FunctionFS)"
+	load configfs && mount -t configfs none /sys/kernel/config
+	load dummy_hcd && load libcomposite && load usb_f_fs || plvm say "RESULT usb FAIL insmod usb"
+	G=/sys/kernel/config/usb_gadget/gud
+	mkdir -p $G/strings/0x409 $G/configs/c.1/strings/0x409 $G/functions/ffs.gud
+	echo 0x1d50 > $G/idVendor        # a VID:PID the kernel's gud driver binds
+	echo 0x614d > $G/idProduct
+	echo plvm > $G/strings/0x409/manufacturer
+	echo "plvm GUD test display" > $G/strings/0x409/product
+	echo 0001 > $G/strings/0x409/serialnumber
+	echo gud > $G/configs/c.1/strings/0x409/configuration
+	ln -s $G/functions/ffs.gud $G/configs/c.1/
+	mkdir -p /dev/ffs-gud && mount -t functionfs gud /dev/ffs-gud
+	gudev /dev/ffs-gud /tmp/gudev.sock $G 320 240 2>/tmp/gudev.log &
+	wait_for /tmp/gudev.sock
+	# The kernel's gud driver first (it binds as the device enumerates) ...
+	load gud || plvm say "RESULT usb FAIL insmod gud"
+	ls /sys/class/udc > $G/UDC
+	n=50; while ! fb=$(fb_named gud) && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
+	if [ -n "$fb" ]; then run usb gud-kernel $fb /tmp/gudev.sock
+	else plvm say "RESULT usb FAIL the kernel's gud driver made no frame buffer"; dmesg | tail -20; fi
+	cat /tmp/gudev.log
 	;;
 fb16)
 	unbind_fbcon

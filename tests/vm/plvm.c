@@ -16,6 +16,7 @@ static const struct { const char *name; int (*fn)(int, char **); } cmds[] = {
 	{ "fbdev-screen", plvm_fbdev_screen },
 	{ "fbdev-vfb", plvm_fbdev_vfb },
 	{ "v4l2", plvm_v4l2 },
+	{ "gud-kernel", plvm_gud_kernel },
 };
 
 int main(int argc, char **argv)

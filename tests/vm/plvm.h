@@ -6,5 +6,6 @@
 int plvm_fbdev_screen(int argc, char **argv);
 int plvm_fbdev_vfb(int argc, char **argv);
 int plvm_v4l2(int argc, char **argv);
+int plvm_gud_kernel(int argc, char **argv);
 
 #endif

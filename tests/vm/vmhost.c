@@ -197,6 +197,7 @@ static void shot(char *args)
 	uint8_t *img = NULL, *exp = NULL;
 	unsigned char *scr = NULL;
 	size_t lb;
+	double t0 = now();
 
 	if (sscanf(args, "%31s %63s %31s %d %d %d %255s", port, name, fmtname, &w, &h, &rot, spec) != 7 ||
 	    pl_format_parse(fmtname, &fmt) != 0 || w <= 0 || h <= 0 || w > 8192 || h > 8192) {
@@ -250,8 +251,8 @@ static void shot(char *args)
 			break;
 	}
 	if (bad == 0) {
-		printf("vmhost: screen %-28s %dx%d %s rot %d: PASS (screendump %dx%d, %d px equal)\n",
-		       name, w, h, fmtname, rot, sw, sh, w * h);
+		printf("vmhost: screen %-28s %dx%d %s rot %d: PASS (screendump %dx%d, %d px equal; try %d, %.2f s)\n",
+		       name, w, h, fmtname, rot, sw, sh, w * h, tries + 1, now() - t0);
 		say("OK PASS");
 		note(port, 1);
 	} else {

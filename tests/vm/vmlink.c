@@ -76,7 +76,7 @@ void vm_log(const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(b, sizeof b, fmt, ap);
 	va_end(ap);
-	fprintf(stderr, "plvm: %s\n", b);
+	fprintf(stderr, "plvm %6ld.%02ld: %s\n", vm_ms() / 1000, (vm_ms() % 1000) / 10, b);
 	vm_link_open();
 	if (link_fd >= 0)
 		vm_say("LOG %s", b);

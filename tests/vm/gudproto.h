@@ -1,0 +1,35 @@
+/* The GUD protocol numbers the VM test device needs (the host side has its own in
+** ports/gud/gud.c). Written from the protocol description in the kernel's
+** include/drm/gud.h (MIT); all multi-byte fields are little-endian, structures
+** packed. Sizes: display descriptor 30, property 10, connector 5, mode 24,
+** set-buffer 25, state 26 + 10 per property. */
+#ifndef VM_GUDPROTO_H
+#define VM_GUDPROTO_H
+
+#define GUDP_MAGIC 0x1d50614du
+#define GUDP_FLAG_STATUS_ON_SET 1u
+#define GUDP_LZ4 1u
+
+enum {
+	GUDP_GET_STATUS = 0x00, GUDP_GET_DESCRIPTOR = 0x01, GUDP_GET_FORMATS = 0x40,
+	GUDP_GET_PROPERTIES = 0x41, GUDP_GET_CONNECTORS = 0x50, GUDP_GET_CONNECTOR_PROPERTIES = 0x51,
+	GUDP_GET_CONNECTOR_TV_MODE_VALUES = 0x52, GUDP_SET_CONNECTOR_FORCE_DETECT = 0x53,
+	GUDP_GET_CONNECTOR_STATUS = 0x54, GUDP_GET_CONNECTOR_MODES = 0x55, GUDP_GET_CONNECTOR_EDID = 0x56,
+	GUDP_SET_BUFFER = 0x60, GUDP_SET_STATE_CHECK = 0x61, GUDP_SET_STATE_COMMIT = 0x62,
+	GUDP_SET_CONTROLLER_ENABLE = 0x63, GUDP_SET_DISPLAY_ENABLE = 0x64
+};
+
+enum {
+	GUDP_STATUS_OK = 0, GUDP_STATUS_BUSY = 1, GUDP_STATUS_REQUEST_NOT_SUPPORTED = 2,
+	GUDP_STATUS_PROTOCOL_ERROR = 3, GUDP_STATUS_INVALID_PARAMETER = 4, GUDP_STATUS_ERROR = 5
+};
+
+enum {
+	GUDP_FMT_R1 = 0x01, GUDP_FMT_R8 = 0x08, GUDP_FMT_XRGB1111 = 0x20, GUDP_FMT_RGB332 = 0x30,
+	GUDP_FMT_RGB565 = 0x40, GUDP_FMT_RGB888 = 0x50, GUDP_FMT_XRGB8888 = 0x80, GUDP_FMT_ARGB8888 = 0x81
+};
+
+#define GUDP_MODE_FLAG_PREFERRED (1u << 10)
+#define GUDP_CONNECTOR_STATUS_CONNECTED 1u
+
+#endif
