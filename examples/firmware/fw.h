@@ -30,6 +30,7 @@ long fw_sh_call(long op, void *arg);
 void fw_puts(const char *s);
 /* Prints "key=value " pieces; fw_putu is decimal, fw_putx is 0x-prefixed hex. */
 void fw_putu(uint32_t v);
+void fw_putu64(uint64_t v);
 void fw_putx(uint32_t v);
 void fw_putkv(const char *key, uint32_t v);
 /* Opens `name` on the host for writing ("wb"); returns a handle >= 0 or -1. */
@@ -68,9 +69,10 @@ void fw_port_make(pl_port *p, fw_port_state *st, pl_format f, pl_order o, const 
 /* --- per-architecture services --- */
 /* Cheap instruction-count estimate, a free-running counter: mps2 FPGAIO (25 MHz of
 ** virtual time = 40 instructions a tick under -icount shift=0), RV32 minstret
-** (1 a tick), lm3s SysTick. fw_counter_scale() gives instructions per tick. */
+** (1 a tick; minstreth:minstret). Read as 64 bits. fw_counter_scale() gives
+** instructions per tick, 0 when the board has no counter (lm3s: reads 0). */
 void fw_counter_init(void);
-uint32_t fw_counter_read(void);
+uint64_t fw_counter_read(void);
 uint32_t fw_counter_scale(void);
 /* The stack region painted at reset (startup code) and its measured peak use. */
 size_t fw_stack_peak(void);

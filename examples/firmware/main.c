@@ -60,7 +60,7 @@ static int one_frame(pl_order order, const char *tag)
 	pl_port port;
 	fw_port_state st;
 	pl_stats stats;
-	uint32_t c0, c1;
+	uint64_t c0, c1;
 	int err;
 
 	cfg.method = FW_METHOD_PTR;
@@ -83,7 +83,9 @@ static int one_frame(pl_order order, const char *tag)
 	if (err < 0) { fw_puts("-"); fw_putu((uint32_t)-err); } else fw_putu((uint32_t)err);
 	fw_puts(" ");
 	fw_putkv("lines", st.lines);
-	fw_putkv("ticks", c1 - c0);
+	fw_puts("ticks=");
+	fw_putu64(c1 - c0);
+	fw_puts(" ");
 	fw_putkv("insn_per_tick", fw_counter_scale());
 	fw_putkv("arena_peak", (uint32_t)stats.arena_peak);
 	if (err == PL_ERR_NOMEM) fw_putkv("arena_short", (uint32_t)stats.arena_short);

@@ -19,6 +19,15 @@ void fw_putu(uint32_t v)
 	fw_puts(b + i);
 }
 
+void fw_putu64(uint64_t v)
+{
+	char b[21];
+	int i = 20;
+	b[i] = 0;
+	do { b[--i] = (char)('0' + v % 10u); v /= 10u; } while (v);
+	fw_puts(b + i);
+}
+
 void fw_putx(uint32_t v)
 {
 	char b[11];

@@ -6,5 +6,5 @@
 const char fw_board[] = "lm3s6965evb";
 
 void fw_counter_init(void) {}
-uint32_t fw_counter_read(void) { return 0; }
+uint64_t fw_counter_read(void) { return 0; }
 uint32_t fw_counter_scale(void) { return 0; }

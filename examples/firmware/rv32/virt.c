@@ -5,11 +5,15 @@
 const char fw_board[] = "riscv32-virt";
 
 void fw_counter_init(void) {}
-uint32_t fw_counter_read(void)
+uint64_t fw_counter_read(void)
 {
-	uint32_t v;
-	__asm__ volatile("csrr %0, minstret" : "=r"(v));
-	return v;
+	uint32_t hi, lo, hi2;
+	do {   /* the usual RV32 read of a 64-bit counter: retry if the high half moved */
+		__asm__ volatile("csrr %0, minstreth" : "=r"(hi));
+		__asm__ volatile("csrr %0, minstret" : "=r"(lo));
+		__asm__ volatile("csrr %0, minstreth" : "=r"(hi2));
+	} while (hi != hi2);
+	return (uint64_t)hi << 32 | lo;
 }
 uint32_t fw_counter_scale(void) { return 1; }
 

@@ -1,0 +1,287 @@
+#!/bin/sh
+# The firmware test (make firmware-test): links examples/firmware for each board,
+# runs it under QEMU with a time limit, compares every frame byte for byte with
+# the host's render of the same const scene (tests/firmware/fwref, the memory
+# port), counts instructions per frame and measures flash, RAM and peak stack.
+#
+#   m3    mps2-an385 (Cortex-M3), every method of the build, raster + interlaced
+#   m4    mps2-an386 (Cortex-M4), the same
+#   rv32  qemu virt (RV32IMAC), the same
+#   oled  lm3s6965evb: gray4 128x64 into the SSD0323 OLED over SPI, interlaced;
+#         QEMU's screendump against the host's gray4 render
+#
+# Instruction counts: the TCG plugin tests/firmware/insn.c counts every executed
+# instruction and records the count at each call of fw_mark() (before and after
+# each frame); the images run under -icount shift=0 so the board counters (FPGAIO
+# on mps2, minstret on RV32) give a second, independent figure. frames/s at 72 MHz
+# assumes 1 instruction = 1 cycle (QEMU has no timing model).
+#
+# Sizes: flash = .text + .rodata + .ARM.exidx + .data (its initial values); RAM =
+# .data + .bss (the static arena lives there) + the measured peak stack (painted
+# at reset, scanned after the frames). Exit status 0 when every comparison holds.
+#
+# Environment (set by the Makefile): BUILD FW_DIR FW_PATTERN FW_TIMEOUT CROSS_M3
+# CROSS_M4 CROSS_RV CPPFLAGS. Needs qemu-system-arm and qemu-system-riscv32.
+set -u
+
+BUILD=${BUILD:-build}
+FW_DIR=${FW_DIR:-$BUILD/firmware}
+FW_PATTERN=${FW_PATTERN:-0}
+FW_TIMEOUT=${FW_TIMEOUT:-300}
+CROSS_M3=${CROSS_M3:-arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections}
+CROSS_M4=${CROSS_M4:-arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections}
+CROSS_RV=${CROSS_RV:-riscv64-unknown-elf-gcc -march=rv32imac -mabi=ilp32 -Os -ffreestanding -ffunction-sections -fdata-sections -misa-spec=2.2 -Iexamples/firmware/libc}
+
+F=examples/firmware
+SCENE=tests/data/teapot.bpt
+SCENE2C=$BUILD/bin/scene2c
+FWREF=$FW_DIR/fwref
+PLUGIN=$(cd "$FW_DIR" && pwd)/libinsn.so
+W=320
+H=240
+FMT=rgb565
+OLED_W=128
+OLED_H=64
+WARN="-std=c99 -Wall -Wextra -Wpedantic -Werror"
+MHZ=72
+
+for t in qemu-system-arm qemu-system-riscv32 arm-none-eabi-gcc riscv64-unknown-elf-gcc; do
+	command -v $t >/dev/null 2>&1 || { echo "firmware: $t missing (apt-get install qemu-system-arm qemu-system-misc gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf)"; exit 1; }
+done
+for f in "$SCENE2C" "$FWREF" "$PLUGIN" "$FW_DIR/scene/fw_scene.c"; do
+	[ -e "$f" ] || { echo "firmware: $f missing (run make firmware)"; exit 1; }
+done
+
+mkdir -p "$FW_DIR/img"
+SUMMARY=$FW_DIR/summary.txt
+: > "$SUMMARY"
+ok=1
+
+# ---- which methods --------------------------------------------------------------
+# fwref --list: name, arena bytes, frame-buffer bytes, streams (1/0) at 320x240.
+if [ "$FW_PATTERN" = 1 ]; then
+	METHODS=pattern
+	HOSTDEF=-DFW_PATTERN
+	echo "firmware: FW_PATTERN=1: the interim test pattern, not pl_render"
+else
+	HOSTDEF=
+	"$FWREF" --list --size ${W}x$H --format $FMT > "$FW_DIR/methods.txt" || { echo "firmware: fwref --list failed"; exit 1; }
+	METHODS=$(awk '$2 != "error" { print $1 }' "$FW_DIR/methods.txt")
+	[ -n "$METHODS" ] || { echo "firmware: the host build renders with no method"; exit 1; }
+	awk '{ printf "firmware: method %s: arena %s bytes at %sx%s, frame buffer %s, streams %s\n", $1, $2, W, H, $3, $4 }' \
+		W=$W H=$H "$FW_DIR/methods.txt"
+fi
+
+# ---- building an image ------------------------------------------------------------
+# build_image TAG TARGET METHOD WIDTH HEIGHT FORMAT ORDERS [extra -D...]
+# Leaves $FW_DIR/img/TAG/fw.elf; returns 1 (with the log in build.log) on failure.
+build_image() {
+	tag=$1 target=$2 method=$3 iw=$4 ih=$5 ifmt=$6 orders=$7
+	shift 7
+	dir=$FW_DIR/img/$tag
+	rm -rf "$dir"
+	mkdir -p "$dir/obj" "$dir/run"
+	case $target in
+	m3)   cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
+	m4)   cc="$CROSS_M4 -DFW_CPU_M4"; lib=$BUILD/cross-arm/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
+	rv32) cc=$CROSS_RV; lib=$BUILD/cross-fwrv32/libpatchline.a; board="rv32/virt.c rv32/start.S sink_semihost.c"; ld="-T $F/rv32/virt.ld" ;;
+	oled) cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/lm3s.c arm/sink_ssd0323.c"; ld="-T $F/arm/lm3s6965.ld -L$F/arm" ;;
+	esac
+	if [ "$method" = pattern ]; then
+		"$SCENE2C" $SCENE -o /dev/null --header "$dir/fw_scene.h" --name fw || return 1
+		mdef="-DFW_PATTERN"
+		extra=pattern.c
+	else
+		"$SCENE2C" $SCENE -o /dev/null --header "$dir/fw_scene.h" --name fw \
+			--size ${iw}x$ih --algo "$method" --format "$ifmt" || return 1
+		mdef="-DFW_METHOD=$method"
+		extra=
+	fi
+	fmtc=PL_FMT_$(echo "$ifmt" | tr a-z A-Z)
+	defs="$mdef -DFW_TAG=\"$tag\" -DFW_WIDTH=$iw -DFW_HEIGHT=$ih -DFW_FORMAT=$fmtc -DFW_ORDERS=$orders $*"
+	objs=
+	for s in main.c frame.c port.c semihost.c crt.c $extra $board; do
+		o=$dir/obj/$(echo "$s" | tr / _ | sed 's/\.[cS]$/.o/')
+		$cc $WARN -Iinclude -I$F -I"$dir" $defs -c $F/$s -o "$o" >> "$dir/build.log" 2>&1 || return 1
+		objs="$objs $o"
+	done
+	$cc $WARN -fno-builtin -fno-tree-loop-distribute-patterns -c $F/libc/string.c -o "$dir/obj/string.o" >> "$dir/build.log" 2>&1 || return 1
+	$cc $WARN -Iinclude -c "$FW_DIR/scene/fw_scene.c" -o "$dir/obj/fw_scene.o" >> "$dir/build.log" 2>&1 || return 1
+	$cc -nostdlib -Wl,--gc-sections $ld $objs "$dir/obj/string.o" "$dir/obj/fw_scene.o" "$lib" -lgcc \
+		-Wl,-Map="$dir/fw.map" -o "$dir/fw.elf" >> "$dir/build.log" 2>&1 || return 1
+	return 0
+}
+
+# sizes ELF PREFIX -> "flash data bss text rodata"
+sizes() {
+	$2-size -A "$1" | awk '
+		$1 == ".text" { t = $2 } $1 == ".rodata" { r = $2 } $1 == ".ARM.exidx" { x = $2 }
+		$1 == ".data" { d = $2 } $1 == ".bss" { b = $2 }
+		END { printf "%d %d %d %d %d\n", t + r + x + d, d, b, t, r + x }'
+}
+
+# core_text MAP LIB: .text bytes the image took from the core library (map file)
+core_text() {
+	awk -v lib="$(basename "$2")" '
+		function hex(x,  i, v) { x = tolower(x); sub(/^0x/, "", x); v = 0
+			for (i = 1; i <= length(x); i++) v = v * 16 + index("0123456789abcdef", substr(x, i, 1)) - 1
+			return v }
+		/^Linker script and memory map/ { on = 1 }
+		on && /^ \.text/ { if (NF == 1) { getline nxt; $0 = $0 " " nxt } if (index($0, lib "(")) s += hex($3) }
+		END { print s + 0 }' "$1" 2>/dev/null || echo 0
+}
+
+# ---- running an image under semihosting ------------------------------------------
+# run_semi TAG QEMU-ARGS...: runs in $dir/run, leaves fw.log and insn.txt.
+run_semi() {
+	tag=$1
+	shift
+	dir=$FW_DIR/img/$tag
+	case $tag in rv32*) nmp=riscv64-unknown-elf-nm ;; *) nmp=arm-none-eabi-nm ;; esac
+	mark=0x$($nmp "$dir/fw.elf" | awk '$3 == "fw_mark" { print $1 }')
+	( cd "$dir/run" && rm -f ./*.raw insn.txt &&
+	  timeout "$FW_TIMEOUT" "$@" -display none -monitor none -serial null \
+		-semihosting-config enable=on,target=native -icount shift=0,sleep=off \
+		-kernel ../fw.elf -plugin "$PLUGIN,mark=$mark,out=insn.txt" > qemu.out 2> fw.log )
+}
+
+# check_frames TAG METHOD: compares the image's frames with the host's.
+# Prints per order BITEXACT/DIFFERS and the instruction counts; returns 1 on any
+# difference or missing frame.
+check_frames() {
+	tag=$1 method=$2
+	dir=$FW_DIR/img/$tag
+	res=0
+	k=0
+	for order in raster interlaced; do
+		ref=$dir/run/ref-$order.raw
+		got=$dir/run/$tag-$order.raw
+		"$FWREF" --method "$method" --size ${W}x$H --format $FMT --order $order -o "$ref" || { res=1; continue; }
+		insn=$(awk '$1 == "mark" { m[n++] = $2 } END { if (n >= 2 * (k + 1)) printf "%.0f\n", m[2 * k + 1] - m[2 * k]; else print "?" }' k=$k "$dir/run/insn.txt" 2>/dev/null)
+		ticks=$(grep "tag=$tag-$order " "$dir/run/fw.log" | sed -n 's/.* ticks=\([0-9]*\) insn_per_tick=\([0-9]*\).*/\1 \2/p')
+		est=$(echo "$ticks" | awk 'NF == 2 && $2 > 0 { printf "%.0f\n", $1 * $2 }')
+		if [ -f "$got" ] && cmp -s "$ref" "$got"; then v=BITEXACT; else v=DIFFERS; res=1; fi
+		printf 'firmware: %-18s %-10s %-8s insn/frame=%s (counter: %s)\n' "$tag" "$order" "$v" "$insn" "${est:-?}"
+		echo "$tag $order $v $insn" >> "$SUMMARY"
+		k=$((k + 1))
+	done
+	return $res
+}
+
+# ---- m3, m4, rv32: every method -------------------------------------------------
+verdict_m3=BITEXACT
+verdict_m4=BITEXACT
+verdict_rv=BITEXACT
+for method in $METHODS; do
+	for target in m3 m4 rv32; do
+		tag=$target-$method
+		case $target in
+		m3)   q="qemu-system-arm -M mps2-an385"; sz=arm-none-eabi ;;
+		m4)   q="qemu-system-arm -M mps2-an386"; sz=arm-none-eabi ;;
+		rv32) q="qemu-system-riscv32 -M virt -bios none"; sz=riscv64-unknown-elf ;;
+		esac
+		v=BITEXACT
+		if ! build_image "$tag" $target "$method" $W $H $FMT 3; then
+			echo "firmware: $tag: build failed:"; tail -5 "$FW_DIR/img/$tag/build.log"; v=DIFFERS
+		else
+			run_semi "$tag" $q
+			rc=$?
+			dir=$FW_DIR/img/$tag
+			if [ $rc -ne 0 ] || ! grep -q "^fw: done" "$dir/run/fw.log"; then
+				echo "firmware: $tag: exit $rc$( [ $rc -eq 124 ] && echo ' (time limit)')"; tail -4 "$dir/run/fw.log"; v=DIFFERS
+			fi
+			check_frames "$tag" "$method" || v=DIFFERS
+			set -- $(sizes "$dir/fw.elf" $sz)
+			flash=$1 data=$2 bss=$3 text=$4
+			peak=$(sed -n 's/.*stack_peak=\([0-9]*\).*/\1/p' "$dir/run/fw.log")
+			ctext=$(core_text "$dir/fw.map" "$(case $target in m3) echo "$BUILD/cross-m3/libpatchline.a";; m4) echo "$BUILD/cross-arm/libpatchline.a";; rv32) echo "$BUILD/cross-fwrv32/libpatchline.a";; esac)")
+			ram=$((data + bss + ${peak:-0}))
+			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss stack_peak=${peak:-?})"
+			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext" >> "$SUMMARY"
+		fi
+		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
+	done
+done
+
+# ---- oled: lm3s6965evb, SSD0323 over SPI ----------------------------------------
+# The first method whose 128x64 gray4 image links into the board's 64 KiB of SRAM;
+# with none (only frame-buffer methods), the test pattern proves the SPI chain.
+verdict_oled=DIFFERS
+oled_method=
+for m in $METHODS pattern; do
+	[ "$m" = pattern ] && [ "$FW_PATTERN" != 1 ] && echo "firmware: oled: no method of this build fits the lm3s6965's 64 KiB of SRAM at ${OLED_W}x$OLED_H gray4; showing the test pattern"
+	if build_image oled-$m oled "$m" $OLED_W $OLED_H gray4 2 -DFW_HOLD; then oled_method=$m; break; fi
+done
+if [ -n "$oled_method" ]; then
+	tag=oled-$oled_method
+	dir=$FW_DIR/img/$tag
+	if [ "$oled_method" = pattern ]; then
+		# fwref built for pl_render cannot draw the pattern: build a pattern one
+		cc -std=c99 -O2 $CPPFLAGS -I$F -I"$FW_DIR/scene" -DFW_PATTERN tests/firmware/fwref.c $F/frame.c $F/pattern.c \
+			"$FW_DIR/scene/fw_scene.c" "$BUILD/libpatchline.a" -o "$dir/fwref-pattern" || exit 1
+		oref=$dir/fwref-pattern
+	else
+		oref=$FWREF
+	fi
+	(
+		cd "$dir/run" || exit 1
+		rm -f mon.in oled.ppm fw.log
+		mkfifo mon.in
+		exec 3<>mon.in
+		timeout "$FW_TIMEOUT" qemu-system-arm -M lm3s6965evb -display none -serial null \
+			-semihosting-config enable=on,target=native -monitor stdio -kernel ../fw.elf \
+			<mon.in >monitor.out 2>fw.log &
+		qp=$!
+		i=0
+		while [ $i -lt $((FW_TIMEOUT * 10)) ]; do
+			grep -q "^fw: frame sent\|^fw: failed\|FAULT" fw.log 2>/dev/null && break
+			kill -0 $qp 2>/dev/null || break
+			sleep 0.1
+			i=$((i + 1))
+		done
+		printf 'screendump oled.ppm\nquit\n' >&3
+		wait $qp
+	)
+	"$oref" --method "$oled_method" --size ${OLED_W}x$OLED_H --format gray4 --order interlaced \
+		--oled-ppm "$dir/run/ref.ppm" -o "$dir/run/ref.raw"
+	if grep -q "^fw: frame sent" "$dir/run/fw.log" && cmp -s "$dir/run/ref.ppm" "$dir/run/oled.ppm"; then
+		verdict_oled=MATCH
+	else
+		tail -3 "$dir/run/fw.log"
+	fi
+	set -- $(sizes "$dir/fw.elf" arm-none-eabi)
+	peak=$(sed -n 's/.*stack_peak=\([0-9]*\).*/\1/p' "$dir/run/fw.log")
+	echo "firmware: $tag (lm3s6965evb, SSD0323 over SSI0, interlaced): $verdict_oled; flash=$1 ram=$(($2 + $3 + ${peak:-0}))"
+else
+	echo "firmware: oled: no image could be built"
+fi
+[ $verdict_oled = MATCH ] || ok=0
+
+# ---- core .text per module, Cortex-M4 -Os -----------------------------------------
+printf 'firmware: core .text per module (Cortex-M4 -Os):'
+for o in "$BUILD"/cross-arm/obj/*.o; do
+	n=$(basename "$o" .o | sed 's/^src_//; s/^ports_mem_mem$/ports-mem/; s/_/\//')
+	printf ' %s=%s' "$n" "$(arm-none-eabi-size "$o" | awk 'NR == 2 { print $1 }')"
+done
+echo
+
+# ---- figures for the final line -------------------------------------------------
+fps() {  # fps METHOD: frames/s at 72 MHz from the m3 raster frame, or n/a
+	awk -v t="m3-$1" -v mhz=$MHZ '$1 == t && $2 == "raster" && $4 ~ /^[0-9]+$/ && $4 > 0 { printf "%.2f", mhz * 1e6 / $4; f = 1 }
+		END { if (!f) printf "n/a" }' "$SUMMARY"
+}
+for method in $METHODS; do
+	echo "firmware: m3-$method: $(fps "$method") frames/s at $MHZ MHz (assuming 1 instruction = 1 cycle; QEMU counts instructions, not cycles)"
+done
+# flash/ram of the hybrid image; until hybrid exists, of the first streaming
+# method, else the first method (said so).
+fig=
+for m in hybrid $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS; do
+	if grep -q "^m3-$m size " "$SUMMARY"; then fig=$m; break; fi
+done
+[ -n "$fig" ] && [ "$fig" != hybrid ] && echo "firmware: no hybrid in this build: flash/ram below are the m3-$fig image's"
+set -- $(awk -v t="m3-$fig" '$1 == t && $2 == "size" { print $3, $4 }' "$SUMMARY") 0 0
+flash=$1 ram=$2
+echo "firmware: m4=$verdict_m4"
+echo "firmware: m3=$verdict_m3 rv32=$verdict_rv oled=$verdict_oled flash=$flash ram=$ram fps_watkins=$(fps watkins) fps_hybrid=$(fps hybrid)"
+[ $ok = 1 ]
