@@ -244,7 +244,6 @@ vm-test: $(VM_BINS)
 # gcc-arm-none-eabi (+ libnewlib-arm-none-eabi) and gcc-riscv64-unknown-elf.
 # FW_PATTERN=1 runs the interim test pattern instead of pl_render (the chain
 # without the core). Not part of `make check` yet.
-FW_DIR      := $(BUILD)/firmware
 FW_PATTERN  ?= 0
 FW_TIMEOUT  ?= 300
 CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
@@ -258,6 +257,7 @@ FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.
 
 .PHONY: firmware firmware-test
 $(eval $(call example_rule,scene2c))
+FW_DIR      := $(BUILD)/firmware$(if $(filter 1,$(FW_PATTERN)),-pattern)
 all: $(BUILD)/bin/scene2c
 $(eval $(call cross_rule,m3,$(CROSS_M3),arm-none-eabi))
 $(eval $(call cross_rule,fwrv32,$(CROSS_FWRV),riscv64-unknown-elf))
