@@ -97,9 +97,9 @@ static void cap_line(void *ctx, int32_t y, const pl_aux_line *l)
 
 /* One frame through the memory port. frame (may be NULL) receives the packed
 ** pixels, stride = pl_format_line_bytes(). Returns pl_render's result. */
-static int render_frame(const pl_scene *sc, const pl_view *v, const pl_method *m,
-                        pl_format fmt, pl_order order, pl_dither dither, capture *cap,
-                        uint8_t *frame, pl_stats *st)
+static int render_frame_ex(const pl_scene *sc, const pl_view *v, const pl_method *m,
+                           pl_format fmt, pl_order order, pl_dither dither, uint32_t dice,
+                           pl_shading shading, capture *cap, uint8_t *frame, pl_stats *st)
 {
 	pl_render_opts o;
 	pl_mem mem;
@@ -115,7 +115,8 @@ static int render_frame(const pl_scene *sc, const pl_view *v, const pl_method *m
 	pl_render_opts_default(&o);
 	o.method = m;
 	o.dither = dither;
-	o.dice = 8;
+	o.dice = dice;
+	o.shading = shading;
 	if (cap) {
 		o.aux = cap_line;
 		o.aux_ctx = cap;
@@ -134,6 +135,13 @@ static int render_frame(const pl_scene *sc, const pl_view *v, const pl_method *m
 	if (fb != frame)
 		free(fb);
 	return err;
+}
+
+static int render_frame(const pl_scene *sc, const pl_view *v, const pl_method *m,
+                        pl_format fmt, pl_order order, pl_dither dither, capture *cap,
+                        uint8_t *frame, pl_stats *st)
+{
+	return render_frame_ex(sc, v, m, fmt, order, dither, 8, PL_SHADE_DEFAULT, cap, frame, st);
 }
 
 /* ---- the scene and the view --------------------------------------------------- */
@@ -404,6 +412,109 @@ static void test_catmull_vs_reference(void)
 	CHECK_MSG(f.nn > 10000 && f.n_mean < 0.5, "catmull: mean normal error %.4f deg", f.n_mean);
 }
 
+/* The z-buffer's figures for other dicing (printed; errors shrink as dice grows). */
+static void test_zbuffer_dice(void)
+{
+	static const uint32_t dice[] = { 4, 8, 16, 32 };
+	double last = HUGE_VAL;
+	unsigned k;
+	for (k = 0; k < sizeof dice / sizeof dice[0]; k++) {
+		capture c;
+		figures f;
+		char name[32];
+		if (cap_init(&c, W, H)) {
+			CHECK(0);
+			return;
+		}
+		CHECK(render_frame_ex(&teapot.scene, &view, &pl_method_zbuffer, PL_FMT_RGB888,
+		                      PL_ORDER_RASTER, PL_DITHER_DEFAULT, dice[k], PL_SHADE_DEFAULT, &c,
+		                      NULL, NULL) == 0);
+		snprintf(name, sizeof name, "dice %u", (unsigned)dice[k]);
+		compare(&rimg, raway, &c, &rcam, &f, name, 0);
+		print_figures(name, &f);
+		CHECK_MSG(f.n_mean < last, "%s: mean normal error %.4f not below %.4f", name,
+		          f.n_mean, last);
+		last = f.n_mean;
+		cap_free(&c);
+	}
+}
+
+/* A triangle mesh (the teapot evaluated on a 4 x 4 grid per patch, as OBJ text):
+** polygons are exact for the z-buffer, so ids and depths must match the
+** reference's polygons, and with flat shading the normal is the face's. */
+static void test_mesh_vs_reference(void)
+{
+	const int N = 4;
+	size_t cap = 1 << 20, len = 0;
+	char *text = (char *)malloc(cap);
+	pl_file_scene ms;
+	pl_file_msg msg;
+	pl_view mv;
+	rc_camera mc;
+	rc_scene mr;
+	rc_image mi;
+	unsigned char *away = (unsigned char *)malloc((size_t)W * H);
+	capture c;
+	figures f;
+	uint32_t p;
+	int i, j, err;
+	pl_file_scene_init(&ms);
+	rc_scene_init(&mr);
+	if (!text || !away || cap_init(&c, W, H)) {
+		CHECK(0);
+		free(text);
+		free(away);
+		return;
+	}
+	for (p = 0; p < teapot.nwpatch; p++) {
+		for (i = 0; i <= N; i++)
+			for (j = 0; j <= N; j++) {
+				double q[3];
+				rc_patch_eval(&teapot.wpatch[p].b[0][0][0], (double)i / N, (double)j / N, q,
+				              NULL, NULL);
+				len += (size_t)snprintf(text + len, cap - len, "v %.17g %.17g %.17g\n", q[0],
+				                        q[1], q[2]);
+			}
+		for (i = 0; i < N; i++)
+			for (j = 0; j < N; j++) {
+				int a = (int)p * (N + 1) * (N + 1) + i * (N + 1) + j + 1;
+				len += (size_t)snprintf(text + len, cap - len, "f %d %d %d\nf %d %d %d\n", a,
+				                        a + N + 1, a + N + 2, a, a + N + 2, a + 1);
+			}
+	}
+	CHECK(len < cap);
+	err = pl_file_scene_add_text(&ms, "teapot_mesh.obj", text, len, PL_FILE_OBJ, &msg);
+	if (!err)
+		err = pl_file_scene_finish(&ms, &msg);
+	CHECK_MSG(err == 0, "mesh: %s", msg.text);
+	free(text);
+	if (!err)
+		err = teapot_view(&ms, W, H, &mv);
+	if (!err)
+		err = rc_camera_from_view(&mc, &mv) || rc_scene_from_pl(&mr, &ms.scene)
+		      || rc_render(&mr, &mc, &mi);
+	CHECK(err == 0);
+	if (!err) {
+		rc_border_mask(&mi, away);
+		err = render_frame_ex(&ms.scene, &mv, &pl_method_zbuffer, PL_FMT_RGB888,
+		                      PL_ORDER_RASTER, PL_DITHER_DEFAULT, 8, PL_SHADE_FLAT, &c, NULL,
+		                      NULL);
+		CHECK_MSG(err == 0, "mesh render: %s", pl_err_str(err));
+		if (!err) {
+			compare(&mi, away, &c, &mc, &f, "mesh", 1);
+			print_figures("mesh", &f);
+			CHECK_MSG(f.agree_obj_pct >= 99.9, "mesh: ids agree on %.3f %%", f.agree_obj_pct);
+			CHECK_EQ(f.cover_bad, 0);
+			CHECK_EQ(f.flipped, 0);
+		}
+		rc_image_free(&mi);
+	}
+	rc_scene_free(&mr);
+	pl_file_scene_free(&ms);
+	cap_free(&c);
+	free(away);
+}
+
 /* The Coons form of the teapot, written by the file port and loaded back, gives
 ** the picture the Bezier form gives. */
 static void test_coons_same_ids(void)
@@ -569,6 +680,8 @@ int main(void)
 		RUN(test_camera_vs_reference);
 		RUN(test_zbuffer_vs_reference);
 		RUN(test_catmull_vs_reference);
+		RUN(test_zbuffer_dice);
+		RUN(test_mesh_vs_reference);
 		RUN(test_coons_same_ids);
 		RUN(test_golden);
 	}
