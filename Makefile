@@ -245,6 +245,7 @@ vm-test: $(VM_BINS)
 # FW_PATTERN=1 runs the interim test pattern instead of pl_render (the chain
 # without the core). Not part of `make check` yet.
 FW_PATTERN  ?= 0
+FW_DIR      := $(BUILD)/firmware$(if $(filter 1,$(FW_PATTERN)),-pattern)
 FW_TIMEOUT  ?= 300
 CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
 # Debian's RV32 toolchain has no libc headers: the firmware's own string.h;
@@ -257,7 +258,6 @@ FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.
 
 .PHONY: firmware firmware-test
 $(eval $(call example_rule,scene2c))
-FW_DIR      := $(BUILD)/firmware$(if $(filter 1,$(FW_PATTERN)),-pattern)
 all: $(BUILD)/bin/scene2c
 $(eval $(call cross_rule,m3,$(CROSS_M3),arm-none-eabi))
 $(eval $(call cross_rule,fwrv32,$(CROSS_FWRV),riscv64-unknown-elf))
