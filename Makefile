@@ -49,7 +49,9 @@ LIB       := $(BUILD)/libpatchline.a
 FILELIB   := $(BUILD)/libplfile.a
 BINS      := $(EXAMPLES:%=$(BUILD)/bin/%)
 
-.PHONY: all lib test check cross bench demo install clean
+VERSION   := $(shell sed -n 's/^\#define PL_VERSION "\(.*\)"/\1/p' include/patchline.h)
+
+.PHONY: all lib test check cross bench demo install install-check clean
 all: $(LIB) $(FILELIB) $(BINS) $(TESTS)
 lib: $(LIB)
 
@@ -140,6 +142,7 @@ check:
 	$(MAKE) all CC=clang BUILD=build/clang
 	$(MAKE) test CC=clang BUILD=build/clang
 	$(MAKE) cross
+	$(MAKE) install-check
 
 # ---- demo, bench, install ---------------------------------------------------
 demo:
@@ -157,8 +160,17 @@ install: $(LIB) $(FILELIB) $(BUILD)/bin/plrender
 	install -m 644 include/patchline/*.h $(DESTDIR)$(PREFIX)/include/patchline/
 	install -m 644 $(LIB) $(FILELIB) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(BUILD)/bin/plrender $(DESTDIR)$(PREFIX)/bin/
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(shell sed -n 's/^#define PL_VERSION "\(.*\)"/\1/p' include/patchline.h)|g' \
-	  patchline.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/patchline.pc
+	for pc in patchline patchline-file; do \
+	  sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' $$pc.pc.in \
+	    > $(DESTDIR)$(PREFIX)/lib/pkgconfig/$$pc.pc; done
+
+# installs into a scratch DESTDIR and builds a program against it with pkg-config
+install-check:
+	rm -rf $(BUILD)/stage && $(MAKE) install DESTDIR=$(CURDIR)/$(BUILD)/stage PREFIX=/usr
+	printf '#include <patchline.h>\n#include <stdio.h>\nint main(void){puts(pl_err_str(PL_ERR_NOMEM));return 0;}\n' > $(BUILD)/stage/t.c
+	PKG_CONFIG_SYSROOT_DIR=$(CURDIR)/$(BUILD)/stage PKG_CONFIG_LIBDIR=$(CURDIR)/$(BUILD)/stage/usr/lib/pkgconfig \
+	  sh -c '$(CC) $(BUILD)/stage/t.c $$(pkg-config --cflags --libs patchline) -o $(BUILD)/stage/t'
+	$(BUILD)/stage/t | grep -q "arena too small" && test -x $(BUILD)/stage/usr/bin/plrender && echo "install-check: OK"
 
 clean:
 	rm -rf build

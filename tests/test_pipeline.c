@@ -255,12 +255,18 @@ static void test_port_error_and_arena(void)
 	r.fail_at = -1;
 	CHECK_EQ(pl_render_arena_bytes(&bump_scene, &v, &opts, &port, &need), 0);
 	CHECK(need > 0 && need <= sizeof buf);
+	CHECK(need <= PL_CATMULL_ARENA_BYTES(W, H));
 	pl_arena_init(&a, buf, need);
 	CHECK_EQ(pl_render(&bump_scene, &v, &opts, &port, &a, &st), 0);
 	CHECK(st.arena_peak <= need);
 	pl_arena_init(&a, buf, st.arena_peak - 1);
 	CHECK_EQ(pl_render(&bump_scene, &v, &opts, &port, &a, &st), PL_ERR_NOMEM);
 	CHECK(st.arena_short > 0);
+	opts.method = &pl_method_zbuffer;
+	opts.aux = NULL;
+	CHECK_EQ(pl_render_arena_bytes(&bump_scene, &v, &opts, &port, &need), 0);
+	CHECK(need <= PL_ZBUFFER_ARENA_BYTES(W, H, 8));
+	opts.method = &pl_method_catmull;
 	/* bad arguments */
 	pl_arena_init(&a, buf, sizeof buf);
 	opts.method = NULL;

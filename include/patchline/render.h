@@ -37,6 +37,7 @@ void pl_view_fit(pl_view *v, const pl_scene *s, int32_t width, int32_t height);
 typedef struct pl_method pl_method;         /* a visible-surface method */
 extern const pl_method pl_method_zbuffer;   /* z-buffer over polygons (patches diced) */
 extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
+extern const pl_method pl_method_watkins;   /* Watkins scan line over polygons (patches diced), streaming */
 
 /* The method called `name` ("zbuffer", "catmull", ...), or NULL. */
 const pl_method *pl_method_find(const char *name);
@@ -106,6 +107,25 @@ typedef struct pl_stats {
 ** port's error. */
 int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *opts,
               const pl_port *port, pl_arena *arena, pl_stats *stats);
+
+/* Compile-time arena sizes (upper bounds, for static arenas in firmware).
+** PL_PIPE_ARENA_BYTES covers the line pipeline for any format (bpp <= 32), two
+** line buffers, error diffusion, and the fragment line with (s, t). The method
+** macros add the method's own needs (patch scenes; a mesh's z-buffer also needs
+** about 40 bytes per face corner for averaged normals). Run-time sizing:
+** pl_render_arena_bytes(). */
+#define PL_FRAGLINE_BYTES(w) (27u * (size_t)(w) + 6u * PL_ARENA_ALIGN)
+#define PL_PIPE_ARENA_BYTES(w) \
+	(8u * (size_t)(w) + 2u * (4u * (size_t)(w) + PL_ARENA_ALIGN) + \
+	 6u * ((size_t)(w) + 2u) + PL_FRAGLINE_BYTES(w) + 4u * PL_ARENA_ALIGN)
+#define PL_FRAGFRAME_BYTES(w, h) \
+	((size_t)(h) * (PL_FRAGLINE_BYTES(w) + 64u) + PL_ARENA_ALIGN)
+#define PL_ZBUFFER_ARENA_BYTES(w, h, dice) \
+	(PL_PIPE_ARENA_BYTES(w) + PL_FRAGFRAME_BYTES(w, h) + \
+	 ((size_t)(dice) + 1u) * ((size_t)(dice) + 1u) * 32u + PL_ARENA_ALIGN)
+#define PL_CATMULL_ARENA_BYTES(w, h) \
+	(PL_PIPE_ARENA_BYTES(w) + PL_FRAGFRAME_BYTES(w, h) + \
+	 (3u * PL_CATMULL_MAX_DEPTH + 4u) * 208u + PL_ARENA_ALIGN)
 
 /* Arena bytes pl_render() needs for these arguments (an upper bound). */
 int pl_render_arena_bytes(const pl_scene *scene, const pl_view *view,

@@ -19,6 +19,8 @@ typedef struct piece {
 } piece;
 
 #define STACK_MAX (3 * PL_CATMULL_MAX_DEPTH + 4)
+/* PL_CATMULL_ARENA_BYTES (render.h) counts 208 bytes a piece */
+typedef char piece_size_check[sizeof(piece) <= 208 ? 1 : -1];
 
 typedef struct cat {
 	pl_frame *fr;

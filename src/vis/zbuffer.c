@@ -346,6 +346,9 @@ typedef struct gvert {
 	pl_q30 st[2];
 } gvert;
 
+/* PL_ZBUFFER_ARENA_BYTES and PL_FRAGFRAME_BYTES (render.h) count on these sizes */
+typedef char gvert_size_check[sizeof(gvert) <= 32 && sizeof(pl_fragline) <= 64 ? 1 : -1];
+
 static int draw_patches(zbuf *zb, const pl_object *o)
 {
 	pl_frame *fr = zb->fr;
