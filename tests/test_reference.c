@@ -1031,6 +1031,83 @@ static void test_render_equals_cast(void)
 	rc_scene_free(&sc);
 }
 
+/* Properties: transposing a patch's net (s <-> t: collapsed rows become collapsed
+** columns), reversing s, and reversing the primitive order change nothing but
+** the parameters' names. */
+static void test_reparametrise(void)
+{
+	rc_scene a, b;
+	rc_camera cam;
+	rc_image ia, ib;
+	int p, i, j, k, mode, x, y;
+	rc_scene_init(&a);
+	if (load_teapot(&a) != 32) {
+		CHECK(0);
+		rc_scene_free(&a);
+		return;
+	}
+	CHECK(make_cam(&cam, 3, -6, 5, 0, 0, 1.4, 0, 0, 1, 40, 64, 48, 0.1, 0) == 0);
+	CHECK(rc_render(&a, &cam, &ia) == 0);
+	for (mode = 0; mode < 3; mode++) {
+		int bad = 0, n = 0;
+		rc_scene_init(&b);
+		for (p = 0; p < 32; p++) {
+			int q = mode == 2 ? 31 - p : p;
+			double net[4][4][3];
+			for (i = 0; i < 4; i++)
+				for (j = 0; j < 4; j++)
+					for (k = 0; k < 3; k++)
+						net[i][j][k] = mode == 0 ? a.prim[q].v[j * 4 + i][k] :
+						               mode == 1 ? a.prim[q].v[(3 - i) * 4 + j][k] :
+						               a.prim[q].v[i * 4 + j][k];
+			rc_scene_add_patch(&b, a.prim[q].id, &net[0][0][0]);
+		}
+		CHECK(rc_render(&b, &cam, &ib) == 0);
+		for (y = 0; y < 48; y++)
+			for (x = 0; x < 64; x++) {
+				const rc_hit *g = &ia.px[y * 64 + x], *h = &ib.px[y * 64 + x];
+				double s = mode == 0 ? h->t : mode == 1 ? 1 - h->s : h->s;
+				double t = mode == 0 ? h->s : h->t;
+				if (!g->id && !h->id)
+					continue;
+				n++;
+				/* a pixel on a seam may see either patch at the same depth */
+				if (g->id != h->id) {
+					if (fabs(g->dist - h->dist) > 1e-9)
+						bad++;
+					continue;
+				}
+				if (fabs(g->dist - h->dist) > 1e-9 || rc_angle_deg(g->n, h->n) > 1e-6
+				    || (fabs(s - g->s) > 1e-7 && g->s > 1e-6)  /* s on a collapsed edge: any t */
+				    || (fabs(t - g->t) > 1e-7 && g->s > 1e-6)) {
+					if (bad < 3)
+						printf("  mode %d px (%d,%d): dist %.12g / %.12g s,t %.9f,%.9f / %.9f,%.9f\n",
+						       mode, x, y, g->dist, h->dist, g->s, g->t, s, t);
+					bad++;
+				}
+			}
+		CHECK_MSG(bad == 0, "mode %d: %d of %d pixels differ", mode, bad, n);
+		/* rays ever closer to the knob's apex, now a collapsed column or last row */
+		for (i = 0; i < 100; i++) {
+			double r = pow(10, -2 - 12 * urand()), an = 2 * PI * urand(), o[3], d[3] = { 0, 0, -1 };
+			rc_hit h;
+			set3(o, r * cos(an), r * sin(an), 6);
+			if (rc_cast_ray(&b, &cam, o, d, &h) != 1 || h.id < 21 || h.id > 24
+			    || fabs(h.dist - 2.85) > 1e-4) {
+				if (bad < 3)
+					printf("  mode %d apex ray r %.3g: id %u dist %.12g\n", mode, r,
+					       (unsigned)h.id, h.dist);
+				bad++;
+			}
+		}
+		CHECK_MSG(bad == 0, "mode %d: %d rays near the apex wrong", mode, bad);
+		rc_image_free(&ib);
+		rc_scene_free(&b);
+	}
+	rc_image_free(&ia);
+	rc_scene_free(&a);
+}
+
 /* The teapot's degenerate patches (lid knob 20-23: rows 0 and 2 collapsed; bottom
 ** 28-31: row 0): normals along the collapsed edge are the limit, +-z there. */
 static void test_degenerate_normals(void)
@@ -1220,6 +1297,7 @@ int main(void)
 	RUN(test_from_pl);
 	RUN(test_degenerate_normals);
 	RUN(test_render_equals_cast);
+	RUN(test_reparametrise);
 	RUN(test_sphere_brute);
 	RUN(test_teapot_brute);
 	return pl_test_report();
