@@ -6,6 +6,7 @@
 #include "pltest.h"
 #include "patchline.h"
 #include "patchline/mem.h"
+#include "patchline/file.h"
 
 #define W 64
 #define H 48
@@ -307,6 +308,65 @@ static void test_mem_port(void)
 	CHECK_EQ(fb[0][3], 0xFF);              /* X byte of xrgb8888 */
 }
 
+/* no cracks: the diced teapot has no background pixel enclosed by surface */
+typedef struct idimg { int w, h; uint16_t *id; } idimg;
+
+static void keep_ids(void *ctx, int32_t y, const pl_aux_line *l)
+{
+	idimg *im = ctx;
+	memcpy(im->id + (size_t)y * (size_t)im->w, l->id, (size_t)im->w * sizeof(uint16_t));
+}
+
+static void test_no_cracks(void)
+{
+	static const char *const path[] = { "tests/data/teapot.bpt" };
+	static const unsigned dice[] = { 3, 8, 16 };
+	pl_file_scene fs;
+	pl_file_msg msg;
+	unsigned d;
+	pl_file_scene_init(&fs);
+	CHECK_EQ(pl_file_load(&fs, path, 1, &msg), 0);
+	for (d = 0; d < 4; d++) {
+		enum { IW = 480, IH = 360 };
+		static uint8_t fb[IH][IW * 3];
+		static uint16_t ids[IW * IH];
+		static unsigned char buf[16 << 20];
+		idimg im = { IW, IH, ids };
+		double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 };
+		pl_view v;
+		pl_render_opts o;
+		pl_port port;
+		pl_mem m;
+		pl_arena a;
+		int x, y, holes = 0, covered = 0;
+		memset(&v, 0, sizeof v);
+		CHECK_EQ(pl_file_point_to_working(&fs, eye, &v.eye), 0);
+		CHECK_EQ(pl_file_point_to_working(&fs, at, &v.at), 0);
+		v.up = pl_vec3_make(0, 0, PL_Q16_ONE);
+		v.fovy_deg = PL_Q16(35);
+		v.width = IW;
+		v.height = IH;
+		pl_render_opts_default(&o);
+		o.method = d < 3 ? &pl_method_zbuffer : &pl_method_catmull;
+		o.dice = d < 3 ? dice[d] : 8;
+		o.aux = keep_ids;
+		o.aux_ctx = &im;
+		pl_mem_init(&m, fb, sizeof fb[0], IW, IH, PL_FMT_RGB888, PL_ORDER_RASTER, &port);
+		pl_arena_init(&a, buf, sizeof buf);
+		CHECK_EQ(pl_render(&fs.scene, &v, &o, &port, &a, NULL), 0);
+		for (y = 1; y + 1 < IH; y++)
+			for (x = 1; x + 1 < IW; x++) {
+				const uint16_t *p = ids + y * IW + x;
+				covered += *p != 0;
+				if (!*p && p[-1] && p[1] && p[-IW] && p[IW])
+					holes++;
+			}
+		CHECK_MSG(holes == 0, "%s dice %u: %d pinholes", d < 3 ? "zbuffer" : "catmull", o.dice, holes);
+		CHECK(covered > 50000);
+	}
+	pl_file_scene_free(&fs);
+}
+
 int main(void)
 {
 	make_bump();
@@ -315,5 +375,6 @@ int main(void)
 	RUN(test_fill_rule);
 	RUN(test_port_error_and_arena);
 	RUN(test_mem_port);
+	RUN(test_no_cracks);
 	return pl_test_report();
 }
