@@ -35,7 +35,7 @@ typedef struct pl_fragline {
 	uint16_t *id;        /* 1 + primitive, 0 = empty */
 	int16_t *nrm;        /* 3 per pixel: eye-space unit normal, Q1.15 */
 	pl_c15 *rgb;         /* 3 per pixel: final colour where lit[x] (flat, Gouraud) */
-	uint8_t *lit;        /* 1 = rgb is final, 0 = shade from nrm */
+	uint8_t *lit;        /* 1 = rgb is final, 0 = shade from nrm, 2 = put DIRECT (in acc) */
 	pl_q30 *st;          /* 2 per pixel (s, t), or NULL when the frame keeps none */
 } pl_fragline;
 

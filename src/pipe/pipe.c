@@ -12,6 +12,10 @@
 
 #define ALIGN_PAD ((size_t)PL_ARENA_ALIGN)
 
+/* fragline.lit: 0 = shade from nrm, 1 = rgb is final, LIT_DIRECT = put with
+** PL_PUT_DIRECT, the colour is already in acc (the fragment is kept for aux) */
+#define LIT_DIRECT 2
+
 size_t pl_fragline_bytes(int32_t width, int st)
 {
 	size_t w = (size_t)width;
@@ -186,8 +190,8 @@ static void shade_resolved(pl_frame *fr)
 	for (x = 0; x < fr->width; x++) {
 		pl_c15 *c = fr->pipe.acc + 3 * x;
 		uint32_t id = fl->id[x];
-		if (!id)
-			continue;
+		if (!id || fl->lit[x] == LIT_DIRECT)
+			continue;   /* empty, or put DIRECT: its colour is in acc already */
 		if (fl->lit[x]) {
 			c[0] = fl->rgb[3 * x];
 			c[1] = fl->rgb[3 * x + 1];
@@ -350,8 +354,10 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 			a[1] = c[1];
 			a[2] = c[2];
 			fr->pipe.cov[x] = PL_C_ONE;
-			if (fl)
+			if (fl) {
 				put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
+				fl->lit[x] = LIT_DIRECT;
+			}
 		} else {
 			/* alpha in Q15: coverage times opacity (OVER), or coverage (ADD) */
 			int64_t al = span_cover(sp, i) >> 15;

@@ -3,6 +3,7 @@
 #include "../core.h"
 
 static const pl_method *const methods[] = {
+	&pl_method_watkins,
 	&pl_method_zbuffer,
 	&pl_method_catmull,
 };

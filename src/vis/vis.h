@@ -42,4 +42,134 @@ int pl_fragframe_alloc(pl_frame *fr, pl_fragframe *ff);
 /* Streams the frame through the pipeline in the port's order. */
 int pl_fragframe_emit(pl_frame *fr, pl_fragframe *ff);
 
+/* ==== The Y scan: primitives entered in scan-line order, bounded memory ====
+** Shared by every scan-line method (Watkins over polygons and diced cells, and
+** the patch scan-line methods over patches). Coviak 1981, 4.3: "a scan line
+** screening ... determines which edges begin or end on each scan line"; here the
+** screening is done per primitive (a face, a patch), not per edge, so it costs
+** 2 bytes per primitive and the edges exist only while their primitive is active.
+**
+** 1. The y order. pl_yscan_init() asks the method for the row range [y0, y1] of
+**    each primitive (a callback; conservative bounds are fine, e.g. a patch's
+**    projected Bezier control hull) and counting-sorts the primitives that reach
+**    the image by y0 into `order` (uint16 per primitive: at most 65535 of them)
+**    plus `start` (height + 1 uint16 entries): start[r] = number of primitives
+**    with y0 < r. The callback is called
+**    twice per primitive (count, then place), so no per-primitive key array is
+**    ever held. Memory: 2 N + 2 (H + 1) bytes, kept for the whole frame.
+** 2. Passes. A frame is one pass over the rows (raster order) or one pass per
+**    field (interlaced: rows f, f + 2, ... for each field in the port's order),
+**    each with step 2, so interlaced output needs no frame store. Every pass
+**    enters all primitives again: a method must derive everything it computes for
+**    a row from the primitive and the row alone (not from the rows it happened to
+**    visit before), which is what makes interlaced output identical to raster.
+**    pl_yscan_pass(ys, p) starts pass p (p < ys->npasses; its rows are
+**    ys->first, ys->first + ys->step, ... < height), pl_yscan_entering(ys, y, &a,
+**    &b) gives the slice order[a..b) of primitives whose y0 <= y that have not
+**    entered yet in this pass (call it for each row of the pass in turn; rows
+**    increase). Retiring a primitive after its last row is the method's job (it
+**    knows y1).
+** 3. The active set lives in a pool (pl_pool): fixed 16-byte units carved from
+**    the top of the arena on demand, with a free list per block size, so blocks
+**    can be given back in any order (a face after its last row, a patch's grid
+**    line once the cells using it are built). The arena peak is then the largest
+**    active set, not the scene. pl_pool_reset() frees everything at once (the
+**    start of a pass). The pool must be the last thing carved from the arena
+**    while it is in use (it grows at the top); handles are 15-bit unit numbers
+**    (1 .. 32767; 0 is NULL), so one pool holds at most 512 KiB.
+**
+** A patch method uses it like this (Watkins does the same with faces):
+**
+**   static int hull_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
+**   {   ... project the 16 control points of patch k, *y0 = first row, *y1 =
+**       last row (PL_YSCAN_SKIP when it misses the image) ... }
+**   pl_yscan ys;
+**   err = pl_yscan_init(&ys, fr, npatches, hull_rows, ctx);
+**   pl_pool_init(&pool, fr->arena);
+**   for (p = 0; p < ys.npasses; p++) {
+**       pl_yscan_pass(&ys, p);
+**       pl_pool_reset(&pool);
+**       for (y = ys.first; y < fr->height; y += ys.step) {
+**           uint32_t a, b, k;
+**           pl_yscan_entering(&ys, y, &a, &b);
+**           for (k = a; k < b; k++) enter(ys.order[k]);   // dice / set up patch
+**           ... scan row y with the active set, emit it (pl_line_begin/put/end),
+**           retire what ends at y ...
+**       }
+**   }
+*/
+
+/* The callback's answer for a primitive that never reaches the image. */
+#define PL_YSCAN_SKIP 1
+
+/* Row range of primitive k: *y0 <= *y1 (any values; clipped to the image by
+** the Y scan). Return 0, PL_YSCAN_SKIP (not drawn), or a negative pl_err. */
+typedef int (*pl_yscan_rows_fn)(void *ctx, uint32_t k, int32_t *y0, int32_t *y1);
+
+typedef struct pl_yscan {
+	uint32_t n;              /* primitives that reach the image (entries of order) */
+	uint16_t *order;         /* primitive numbers sorted by first row */
+	uint16_t *start;         /* height + 1 entries: start[r] = #primitives with y0 < r */
+	int32_t height;
+	int npasses;             /* 1 (raster) or 2 (interlaced) */
+	int32_t first, step;     /* rows of the current pass: first, first + step, ... */
+	uint32_t next;           /* order[next] is the next primitive to enter */
+	pl_order porder;
+} pl_yscan;
+
+/* Sorts nprim primitives (<= 65535) by their first row. Allocates order and start
+** from the arena (kept until the arena is released). Returns 0, PL_ERR_NOMEM,
+** PL_ERR_ARG (too many primitives) or the callback's error. */
+int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn rows,
+                  void *ctx);
+/* Arena bytes pl_yscan_init() keeps for nprim primitives. */
+size_t pl_yscan_bytes(const pl_frame *fr, uint32_t nprim);
+/* Starts pass p (0 .. npasses - 1): sets first/step, rewinds the entering cursor. */
+void pl_yscan_pass(pl_yscan *ys, int p);
+/* The primitives order[*a .. *b) enter at row y (all with first row <= y not
+** entered yet in this pass). Rows must increase within a pass. */
+void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b);
+
+/* The pool of the active set. */
+#define PL_POOL_UNIT 16u
+#define PL_POOL_MAX_UNITS 32767u
+#define PL_POOL_CLASSES 12
+
+typedef struct pl_pool {
+	pl_arena *arena;
+	unsigned char *base;     /* unit 1 is at base; NULL until the first block */
+	size_t mark;             /* arena top before the pool's first unit */
+	uint32_t units;          /* units carved so far */
+	uint32_t used, peak;     /* units in blocks handed out now / at most */
+	uint16_t cls_size[PL_POOL_CLASSES];  /* block size (units) of each free list */
+	uint16_t cls_head[PL_POOL_CLASSES];  /* first free block of that size, 0 = none */
+	int ncls;
+} pl_pool;
+
+/* An empty pool growing at the current top of `a`. */
+void pl_pool_init(pl_pool *p, pl_arena *a);
+/* Gives everything back (to the arena as well). */
+void pl_pool_reset(pl_pool *p);
+/* A block of at least `bytes` bytes (16-byte aligned relative to the pool base,
+** PL_ARENA_ALIGN aligned in memory): its handle (1 .. 32767), or 0 when the
+** arena or the handle space is exhausted (the caller returns PL_ERR_NOMEM). */
+uint32_t pl_pool_alloc(pl_pool *p, size_t bytes);
+/* Frees a block of `bytes` bytes (the same size it was allocated with). */
+void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes);
+/* The memory of block h (h != 0). */
+static inline void *pl_pool_ptr(const pl_pool *p, uint32_t h)
+{
+	return p->base + (size_t)(h - 1) * PL_POOL_UNIT;
+}
+
+/* ==== Shared scan-line helpers ==== */
+
+/* First pixel whose centre (x + 1/2) is at or right of x (Q16 pixels): the
+** pixel-centre rule every scan-line method uses (a span [x_left, x_right)
+** covers pixels pl_px_ceil(x_left) .. pl_px_ceil(x_right) - 1). */
+static inline int32_t pl_px_ceil(int64_t x_q16)
+{
+	return (int32_t)pl_asr64(x_q16 - PL_Q16_ONE / 2 + PL_Q16_ONE - 1, 16);
+}
+
 #endif

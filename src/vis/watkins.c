@@ -1,0 +1,1616 @@
+/* Watkins' scan-line method (Coviak 1981, 4.3; Watkins 1970), streaming.
+**
+** Preprocessor: the primitives (mesh faces, patches) are screened once for the
+** row where they start (the Y scan of vis.h: 2 bytes each). A primitive enters
+** the active set when the scan reaches it: a mesh face is clipped, projected,
+** shaded at its corners and split into a fan of triangles; a patch is diced
+** as the scan reaches its cells (below). Each triangle becomes a face record
+** (plane equations of depth and of the shading attribute) and up to three edge
+** records; edges wait in a heap until their first row, then live in the active
+** edge list (AEL) ordered in x, updated incrementally each row (x += dx) and
+** kept sorted by an insertion sort, which costs one compare per edge when the
+** order did not change (coherence).
+**
+** Y scan: walking the AEL from left to right, each edge crossing turns the faces
+** on its sides on or off; between two crossings the set of faces present is
+** constant, and the span is given to the face nearest there by the plane
+** equations. Depth is affine along a row, so a face nearest at both ends of a
+** span is nearest throughout; otherwise the span splits at the exact pixel where
+** the two planes cross (penetrating faces need nothing upstream).
+**
+** Scan-line coherence: when no edge entered or left the AEL and the x order did
+** not change since the last row of the pass, each span keeps last row's face as
+** its candidate; it is checked at the span's ends against the other faces present
+** (a few multiply-adds) instead of being searched for, and the row is counted in
+** stats->coherent_lines when every span kept its face. The check keeps the reuse
+** exact when a penetration line enters a span between two rows.
+**
+** Exactness and orders: a pixel belongs to a triangle when its centre is inside
+** by the pixel-centre rule (rows whose centre y is in [y_top, y_bot), pixels whose
+** centre x is in [x_left, x_right)); edge x at a row is x_first + (row - r0) * dx,
+** a function of the edge and the row only; depths are exact integer affine
+** functions of the pixel. So every row is a function of the scene and the row,
+** and interlaced output (each field its own pass, step 2) is identical to raster.
+** Two records of one geometric edge (neighbouring cells, patch borders) compute
+** the same x, so each pixel of a shared edge is drawn exactly once.
+**
+** Dicing as the scan goes (bounded memory): when a patch enters, a positions-only
+** pass over its (n + 1)^2 grid gives each cell its first row; the cells are
+** sorted by it and enter one by one. Grid points are evaluated in whole lines
+** (s = const or t = const, whichever keeps lines alive for fewer rows) when the
+** first cell using the line enters, and the line is freed as soon as every cell
+** using it has been built. Points on patch borders come from the border's
+** control points alone with mirror-exact weights and one rounding, so patches
+** sharing a border compute the same bits (no cracks).
+**
+** Memory (all from the arena): the y order (2 bytes per primitive + 2 per row),
+** corner normals for meshes without normals (12 bytes a corner), and the active
+** set in a pool: 48 bytes a face, 16 an edge, a patch's cell list (4 bytes a
+** cell) and its live grid lines (24 bytes a point). No frame or depth buffer.
+*/
+#include "vis.h"
+
+/* ---- records ----------------------------------------------------------- */
+
+/* A projected vertex: image position (Q16 pixels), window depth, attributes. */
+typedef struct wvert {
+	pl_q16 x, y;
+	pl_depth z;
+	int32_t a[3];
+} wvert;
+
+/* A vertex before clipping (eye space). Same size as wvert: grid lines hold
+** either, depending on whether the patch needs clipping. */
+typedef struct cvert {
+	pl_vec3 e;
+	int32_t a[3];
+} cvert;
+
+/* A triangle. Depth plane D(px, py) = zr + (za (px - xr) + zb (py - yr)) 2^zsh in
+** window depth * 2^8 at pixel centres; attribute k (Q30) at a pixel centre is
+** av[k] 2^16 + (aa[k] (px - xr) + ab[k] (py - yr)) 2^ash. */
+typedef struct wface {
+	int64_t zr;
+	int32_t za, zb;
+	uint16_t id, sub;       /* primitive id; triangle number in it (depth ties) */
+	int16_t xr, yr;         /* reference pixel */
+	uint16_t mat;
+	uint8_t zsh, ash;
+	int16_t av[3];          /* Q14 */
+	int16_t aa[3], ab[3];
+	uint8_t refs;           /* edge slots referring to this face */
+	int8_t cnt;             /* inside count while a row is walked */
+} wface;
+
+/* An edge: x at the current row and its step per row (Q16 pixels), its last
+** row, and the faces on its sides. A face slot holds the face's handle, with
+** FACE_OUT set when the face lies left of the edge (the walk leaves it there). */
+typedef struct wedge {
+	int32_t x, dx;
+	uint16_t last;
+	uint16_t f[2];
+	uint16_t aux;           /* pending: first row; active: last row's span face */
+} wedge;
+
+#define FACE_OUT 0x8000u
+#define FACE_H(s) ((uint32_t)((s) & 0x7FFFu))
+
+/* An active patch: header, then the line handles, the line reference counts and
+** the sorted cell list (cell number, first row). */
+typedef struct wpatch {
+	const pl_patch *p;
+	uint16_t next;          /* next active patch */
+	uint16_t id, mat;
+	uint16_t dir;           /* lines are s = const (0) or t = const (1) */
+	uint16_t clip;          /* grid points are eye space: cells are clipped */
+	uint32_t ncell, cur;    /* cells that enter; next to enter */
+	uint32_t bytes;         /* size of this block */
+} wpatch;
+
+typedef struct wcell { uint16_t cell, y0; } wcell;
+
+enum { AT_NONE = 0, AT_RGB, AT_NRM, AT_ST };
+
+typedef struct finfo {
+	uint16_t id, mat;
+	uint32_t sub;
+	pl_shading mode;
+	const pl_patch *patch;  /* patches: flat normals, exact shading */
+	int have_flat;          /* meshes, FLAT: colour below */
+	pl_c15 flat[3];
+} finfo;
+
+typedef struct wk {
+	pl_frame *fr;
+	const pl_scene *sc;
+	pl_yscan ys;
+	pl_pool pool;
+	uint32_t n;                 /* dice */
+	int32_t *bw;                /* 8 weights per dice parameter: B_k, B_k' / 3 */
+	uint32_t *obj_first;        /* first primitive of each object, nobj + 1 */
+	pl_nvec3 **cn;              /* per object: corner normals, or NULL */
+	/* arrays in the pool */
+	uint32_t ael_h, pend_h, pres_h;
+	uint16_t *ael, *pend, *pres;
+	uint32_t nael, cael, npend, cpend, npres, cpres;
+	uint32_t patches;           /* active patch list */
+	int32_t row;                /* row being built */
+	int32_t last_row;           /* previous row of this pass, -1 at its start */
+	uint32_t changed;           /* edges entered / left / reordered this row */
+	int err;
+	pl_stats *st;
+} wk;
+
+static inline wface *FACE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool, h); }
+static inline wedge *EDGE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool, h); }
+
+/* ---- small helpers ----------------------------------------------------- */
+
+static inline int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+static inline int32_t sat32(int64_t v)
+{
+	return (int32_t)clamp64(v, INT32_MIN, INT32_MAX);
+}
+
+static inline int64_t pow2(unsigned s)
+{
+	return (int64_t)1 << s;
+}
+
+/* trunc(a * 2^k / d) for d != 0, |a| < 2^58, |d| < 2^54, k a multiple of 8
+** (<= 24), saturated to +-lim. Long division in steps of 8 bits. */
+static int64_t muldiv_pow2(int64_t a, int64_t d, unsigned k, int64_t lim)
+{
+	int64_t q = a / d, r = a % d;
+	while (k) {
+		int64_t r8 = r * 256;
+		if (q > (lim >> 8) || q < -(lim >> 8))
+			return q > 0 ? lim : -lim;
+		q = q * 256 + r8 / d;
+		r = r8 % d;
+		k -= 8;
+	}
+	return clamp64(q, -lim, lim);
+}
+
+/* The smallest s such that every |v[i]| >> s <= lim. */
+static unsigned fit_shift(const int64_t *v, int n, int64_t lim)
+{
+	uint64_t m = 0;
+	unsigned s = 0;
+	int i;
+	for (i = 0; i < n; i++) {
+		uint64_t a = v[i] < 0 ? (uint64_t)0 - (uint64_t)v[i] : (uint64_t)v[i];
+		if (a > m)
+			m = a;
+	}
+	while ((m >> s) > (uint64_t)lim)
+		s++;
+	return s;
+}
+
+static int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
+{
+	uint32_t nc, nh;
+	if (need <= *cap)
+		return 0;
+	nc = *cap ? *cap * 2 : 64;
+	while (nc < need)
+		nc *= 2;
+	nh = pl_pool_alloc(&w->pool, (size_t)nc * sizeof(uint16_t));
+	if (!nh)
+		return PL_ERR_NOMEM;
+	if (*h) {
+		memcpy(pl_pool_ptr(&w->pool, nh), *ptr, (size_t)*cap * sizeof(uint16_t));
+		pl_pool_free(&w->pool, *h, (size_t)*cap * sizeof(uint16_t));
+	}
+	*h = nh;
+	*ptr = pl_pool_ptr(&w->pool, nh);
+	*cap = nc;
+	return 0;
+}
+
+/* The unit view direction at eye-space point e (towards the eye). */
+static pl_nvec3 view_at(pl_vec3 e)
+{
+	pl_q30 u[3];
+	if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
+		return (pl_nvec3){ 0, 0, PL_Q30_ONE };
+	return (pl_nvec3){ u[0], u[1], u[2] };
+}
+
+/* Final colour at eye point e with eye normal n (turned to face the viewer). */
+static void shade_at(const pl_frame *fr, const pl_material *m, pl_nvec3 n, pl_vec3 e,
+                     pl_c15 out[3])
+{
+	pl_nvec3 v = view_at(e);
+	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
+		n = (pl_nvec3){ -n.x, -n.y, -n.z };
+	pl_shade_point(&fr->shader, m, n, v, e, out);
+}
+
+static int attr_kind(pl_shading mode, int patch)
+{
+	switch (mode) {
+	case PL_SHADE_GOURAUD: return AT_RGB;
+	case PL_SHADE_PHONG: return AT_NRM;
+	case PL_SHADE_EXACT: return AT_ST;
+	default: return patch ? AT_ST : AT_NONE;   /* FLAT: patches keep (s, t) */
+	}
+}
+
+static int nattr_of(int kind)
+{
+	return kind == AT_NONE ? 0 : kind == AT_ST ? 2 : 3;
+}
+
+/* ---- faces and edges ----------------------------------------------------- */
+
+static void free_face_ref(wk *w, uint32_t fh)
+{
+	wface *f = FACE(w, fh);
+	if (--f->refs == 0)
+		pl_pool_free(&w->pool, fh, sizeof(wface));
+}
+
+static void free_edge(wk *w, uint32_t eh)
+{
+	wedge *e = EDGE(w, eh);
+	if (e->f[0])
+		free_face_ref(w, FACE_H(e->f[0]));
+	if (e->f[1])
+		free_face_ref(w, FACE_H(e->f[1]));
+	pl_pool_free(&w->pool, eh, sizeof(wedge));
+}
+
+/* Pending edges: a binary min-heap on the first row (aux). */
+static int pend_push(wk *w, uint32_t eh)
+{
+	uint32_t i;
+	int err = grow(w, &w->pend_h, &w->pend, &w->cpend, w->npend + 1);
+	if (err)
+		return err;
+	i = w->npend++;
+	while (i > 0) {
+		uint32_t p = (i - 1) / 2;
+		if (EDGE(w, w->pend[p])->aux <= EDGE(w, eh)->aux)
+			break;
+		w->pend[i] = w->pend[p];
+		i = p;
+	}
+	w->pend[i] = (uint16_t)eh;
+	return 0;
+}
+
+static uint32_t pend_pop(wk *w)
+{
+	uint32_t top = w->pend[0], i = 0, last;
+	uint16_t key;
+	last = w->pend[--w->npend];
+	key = EDGE(w, last)->aux;
+	for (;;) {
+		uint32_t c = 2 * i + 1;
+		if (c >= w->npend)
+			break;
+		if (c + 1 < w->npend && EDGE(w, w->pend[c + 1])->aux < EDGE(w, w->pend[c])->aux)
+			c++;
+		if (EDGE(w, w->pend[c])->aux >= key)
+			break;
+		w->pend[i] = w->pend[c];
+		i = c;
+	}
+	if (w->npend)
+		w->pend[i] = (uint16_t)last;
+	return top;
+}
+
+/* x of edge e at row r (its first row r0, x there x0). */
+static inline int32_t edge_x_at(int32_t x0, int32_t dx, int32_t r0, int32_t r)
+{
+	return sat32((int64_t)x0 + (int64_t)(r - r0) * dx);
+}
+
+/* Puts an edge whose first row has come into the AEL at the current row, or drops
+** it when its last row has passed too. */
+static int edge_activate(wk *w, uint32_t eh)
+{
+	wedge *e = EDGE(w, eh);
+	int err;
+	if ((int32_t)e->last < w->row) {
+		free_edge(w, eh);
+		return 0;
+	}
+	e->x = edge_x_at(e->x, e->dx, e->aux, w->row);
+	e->aux = 0;
+	if ((err = grow(w, &w->ael_h, &w->ael, &w->cael, w->nael + 1)))
+		return err;
+	w->ael[w->nael++] = (uint16_t)eh;
+	w->changed++;
+	return 0;
+}
+
+/* Creates the edge a-b (any order) with up to two face slots. */
+static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t s1)
+{
+	const wvert *t = a, *u = b;
+	int32_t r0, r1;
+	int64_t dy, dxt;
+	uint32_t eh;
+	wedge *e;
+	if (a->y == b->y)
+		return 0;                        /* horizontal: no row crosses it */
+	if (a->y > b->y) {
+		t = b;
+		u = a;
+	}
+	r0 = pl_px_ceil(t->y);
+	r1 = pl_px_ceil(u->y) - 1;
+	if (r0 < 0)
+		r0 = 0;
+	if (r1 >= w->fr->height)
+		r1 = w->fr->height - 1;
+	if (r1 < r0 || r1 < w->row)
+		return 0;
+	if (!(eh = pl_pool_alloc(&w->pool, sizeof(wedge))))
+		return PL_ERR_NOMEM;
+	e = EDGE(w, eh);
+	dy = (int64_t)u->y - t->y;
+	dxt = (int64_t)u->x - t->x;
+	/* x at the centre of row r0, and per row */
+	e->x = sat32((int64_t)t->x + pl_div64_round(((int64_t)r0 * PL_Q16_ONE + PL_Q16_ONE / 2 - t->y) * dxt,
+	                                            dy, NULL));
+	e->dx = sat32(pl_div64_round(dxt * PL_Q16_ONE, dy, NULL));
+	e->last = (uint16_t)r1;
+	e->f[0] = (uint16_t)s0;
+	e->f[1] = (uint16_t)s1;
+	e->aux = (uint16_t)r0;
+	if (s0)
+		FACE(w, FACE_H(s0))->refs++;
+	if (s1)
+		FACE(w, FACE_H(s1))->refs++;
+	if (r0 <= w->row)
+		return edge_activate(w, eh);
+	return pend_push(w, eh);
+}
+
+/* Slot of face fh for edge a-b when the face's third vertex is c: FACE_OUT when
+** the face lies left of the edge (directed downwards in the image). */
+static uint32_t face_slot(uint32_t fh, const wvert *a, const wvert *b, const wvert *c)
+{
+	const wvert *t = a, *u = b;
+	int64_t ux, uy, cx, cy, cr;
+	if (!fh)
+		return 0;
+	if (a->y > b->y) {
+		t = b;
+		u = a;
+	}
+	ux = pl_rshr64((int64_t)u->x - t->x, 8);
+	uy = pl_rshr64((int64_t)u->y - t->y, 8);
+	cx = pl_rshr64((int64_t)c->x - t->x, 8);
+	cy = pl_rshr64((int64_t)c->y - t->y, 8);
+	cr = ux * cy - uy * cx;
+	/* cr < 0: c is right of the downward edge, the face starts here */
+	return cr < 0 ? fh : (fh | FACE_OUT);
+}
+
+/* Fills the planes of face f from three vertices; returns 0, or 1 when the
+** triangle has no area at 1/256 pixel (it covers no pixel centre then). */
+static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na)
+{
+	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 8), ey1 = pl_rshr64((int64_t)v1->y - v0->y, 8);
+	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 8), ey2 = pl_rshr64((int64_t)v2->y - v0->y, 8);
+	int64_t det = ex1 * ey2 - ex2 * ey1, g[2], ga[6], dxq, dyq, X0, Y0, z;
+	int32_t xr, yr;
+	int k;
+	if (det == 0)
+		return 1;
+	X0 = pl_rshr64(v0->x, 8);
+	Y0 = pl_rshr64(v0->y, 8);
+	xr = (int32_t)clamp64(pl_asr64(v0->x, 16), -32768, 32767);
+	yr = (int32_t)clamp64(pl_asr64(v0->y, 16), -32768, 32767);
+	f->xr = (int16_t)xr;
+	f->yr = (int16_t)yr;
+	dxq = (int64_t)xr * 256 + 128 - X0;     /* reference centre - v0, Q8 */
+	dyq = (int64_t)yr * 256 + 128 - Y0;
+	{
+		/* depth * 2^8 per pixel: A * 2^16 / det, A = dz x dy cross terms */
+		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
+		int64_t A = dz1 * ey2 - dz2 * ey1, B = ex1 * dz2 - ex2 * dz1;
+		const int64_t lim = (int64_t)1 << 45;
+		unsigned s;
+		g[0] = muldiv_pow2(A, det, 16, lim);
+		g[1] = muldiv_pow2(B, det, 16, lim);
+		s = fit_shift(g, 2, INT32_MAX);
+		f->zsh = (uint8_t)s;
+		f->za = (int32_t)(s ? pl_rshr64(g[0], s) : g[0]);
+		f->zb = (int32_t)(s ? pl_rshr64(g[1], s) : g[1]);
+		z = (int64_t)v0->z * 256 + pl_asr64(g[0] * dxq + g[1] * dyq, 8);
+		f->zr = z;
+	}
+	for (k = 0; k < na; k++) {
+		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
+		ga[2 * k] = muldiv_pow2(d1 * ey2 - d2 * ey1, det, 8, INT32_MAX);
+		ga[2 * k + 1] = muldiv_pow2(ex1 * d2 - ex2 * d1, det, 8, INT32_MAX);
+	}
+	{
+		unsigned s = na ? fit_shift(ga, 2 * na, 32767) : 0;
+		f->ash = (uint8_t)s;
+		for (k = 0; k < 3; k++) {
+			if (k < na) {
+				int64_t v = (int64_t)v0->a[k] + pl_asr64(ga[2 * k] * dxq + ga[2 * k + 1] * dyq, 8);
+				f->av[k] = (int16_t)clamp64(pl_rshr64(v, 16), -32767, 32767);
+				f->aa[k] = (int16_t)(s ? pl_rshr64(ga[2 * k], s) : ga[2 * k]);
+				f->ab[k] = (int16_t)(s ? pl_rshr64(ga[2 * k + 1], s) : ga[2 * k + 1]);
+			} else {
+				f->av[k] = f->aa[k] = f->ab[k] = 0;
+			}
+		}
+	}
+	return 0;
+}
+
+/* A constant colour for a FLAT face (attributes hold it, slopes 0). */
+static void face_const(wface *f, const pl_c15 c[3])
+{
+	int k;
+	f->ash = 0;
+	for (k = 0; k < 3; k++) {
+		f->av[k] = (int16_t)(c[k] >> 1);
+		f->aa[k] = f->ab[k] = 0;
+	}
+}
+
+/* Flat colour of a patch triangle: the surface normal at its parametric centre. */
+static void patch_flat_colour(wk *w, const finfo *fi, const wvert *v0, const wvert *v1,
+                              const wvert *v2, pl_c15 out[3])
+{
+	pl_frame *fr = w->fr;
+	pl_q30 s = (pl_q30)(((int64_t)v0->a[0] + v1->a[0] + v2->a[0]) / 3);
+	pl_q30 t = (pl_q30)(((int64_t)v0->a[1] + v1->a[1] + v2->a[1]) / 3);
+	pl_patch_point pt;
+	pl_nvec3 nw;
+	pl_vec3 pe;
+	pl_patch_eval(fi->patch, s, t, 2, &pt);
+	if (pl_patch_point_normal(&pt, &nw))
+		nw = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+	if (pl_camera_to_eye(&fr->cam, pt.d[0][0], &pe))
+		pe = pl_vec3_make(0, 0, -PL_Q16_ONE);
+	shade_at(fr, &fr->scene->mat[fi->mat], pl_camera_dir_to_eye(&fr->cam, nw), pe, out);
+}
+
+/* Adds the fan v[0], v[i], v[i + 1] of a convex polygon (m >= 3 projected
+** vertices): one face per triangle with area, boundary edges with one face, the
+** diagonals v[0]-v[i] shared by their two triangles. */
+static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
+{
+	uint32_t fh[PL_MAX_POLY_VERTS];
+	int i, err, na = nattr_of(attr_kind(fi->mode, fi->patch != NULL));
+	if (m < 3)
+		return 0;
+	for (i = 1; i + 1 < m; i++) {
+		wface *f;
+		uint32_t h = pl_pool_alloc(&w->pool, sizeof(wface));
+		fh[i] = 0;
+		if (!h)
+			return PL_ERR_NOMEM;
+		f = FACE(w, h);
+		if (face_planes(f, &v[0], &v[i], &v[i + 1], fi->mode == PL_SHADE_FLAT ? 0 : na)) {
+			pl_pool_free(&w->pool, h, sizeof(wface));
+			continue;
+		}
+		f->id = fi->id;
+		f->sub = (uint16_t)(fi->sub + (uint32_t)i - 1);
+		f->mat = fi->mat;
+		f->refs = 0;
+		f->cnt = 0;
+		if (fi->mode == PL_SHADE_FLAT) {
+			pl_c15 c[3];
+			if (fi->patch)
+				patch_flat_colour(w, fi, &v[0], &v[i], &v[i + 1], c);
+			else
+				memcpy(c, fi->flat, sizeof c);
+			face_const(f, c);
+		}
+		fh[i] = h;
+	}
+	/* boundary edges: (v0, v1) of triangle 1, (v[i], v[i+1]) of triangle i,
+	** (v[m-1], v0) of triangle m-2 */
+	for (i = 0; i < m; i++) {
+		int t = i == 0 ? 1 : i == m - 1 ? m - 2 : i;
+		const wvert *a = &v[i], *b = &v[(i + 1) % m];
+		const wvert *c = i == 0 ? &v[2] : i == m - 1 ? &v[m - 2] : &v[0];
+		uint32_t s = face_slot(fh[t], a, b, c);
+		if (s && (err = add_edge(w, a, b, s, 0)))
+			return err;
+	}
+	for (i = 2; i + 1 < m; i++) {
+		uint32_t s0 = face_slot(fh[i - 1], &v[0], &v[i], &v[i - 1]);
+		uint32_t s1 = face_slot(fh[i], &v[0], &v[i], &v[i + 1]);
+		if ((s0 || s1) && (err = add_edge(w, &v[0], &v[i], s0 ? s0 : s1, s0 ? s1 : 0)))
+			return err;
+	}
+	/* faces no edge refers to (all their edges horizontal or past) */
+	for (i = 1; i + 1 < m; i++)
+		if (fh[i] && FACE(w, fh[i])->refs == 0)
+			pl_pool_free(&w->pool, fh[i], sizeof(wface));
+	return 0;
+}
+
+/* Clips eye-space vertices, projects them and adds the fan. */
+static int add_clipped(wk *w, const cvert *in, int n, const finfo *fi)
+{
+	pl_clip_vert cin[PL_MAX_POLY_VERTS], out[PL_MAX_POLY_VERTS];
+	wvert pv[PL_MAX_POLY_VERTS];
+	int na = nattr_of(attr_kind(fi->mode, fi->patch != NULL)), i, m, k;
+	for (i = 0; i < n; i++) {
+		cin[i].e = in[i].e;
+		for (k = 0; k < na; k++)
+			cin[i].a[k] = in[i].a[k];
+	}
+	m = pl_clip_polygon(&w->fr->cam, cin, n, na, out);
+	for (i = 0; i < m; i++) {
+		if (pl_camera_project(&w->fr->cam, out[i].e, &pv[i].x, &pv[i].y, &pv[i].z))
+			return 0;   /* clipping keeps this from happening */
+		for (k = 0; k < 3; k++)
+			pv[i].a[k] = k < na ? out[i].a[k] : 0;
+	}
+	return add_fan(w, pv, m, fi);
+}
+
+/* Attributes of an eye-space vertex with eye normal n and parameters st. */
+static void vert_attrs(const wk *w, const finfo *fi, pl_vec3 e, pl_nvec3 n, const pl_q30 *st,
+                       int32_t a[3])
+{
+	switch (attr_kind(fi->mode, fi->patch != NULL)) {
+	case AT_RGB: {
+		pl_c15 c[3];
+		shade_at(w->fr, &w->sc->mat[fi->mat], n, e, c);
+		a[0] = c[0] * 32768;
+		a[1] = c[1] * 32768;
+		a[2] = c[2] * 32768;
+		break;
+	}
+	case AT_NRM:
+		a[0] = n.x;
+		a[1] = n.y;
+		a[2] = n.z;
+		break;
+	case AT_ST:
+		a[0] = st ? st[0] : 0;
+		a[1] = st ? st[1] : 0;
+		a[2] = 0;
+		break;
+	default:
+		a[0] = a[1] = a[2] = 0;
+		break;
+	}
+}
+
+/* ---- primitives: numbering and row ranges -------------------------------- */
+
+static void prim_locate(const wk *w, uint32_t k, uint32_t *o, uint32_t *i)
+{
+	uint32_t lo = 0, hi = w->sc->nobj;
+	while (hi - lo > 1) {
+		uint32_t mid = (lo + hi) / 2;
+		if (w->obj_first[mid] <= k)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	*o = lo;
+	*i = k - w->obj_first[lo];
+}
+
+/* Eye-space corners of mesh face f; 0 or PL_ERR_RANGE. */
+static int face_eye(const wk *w, const pl_mesh *m, uint32_t f, pl_vec3 *e, int *n)
+{
+	uint32_t a = m->face_start[f], b = m->face_start[f + 1], k;
+	for (k = a; k < b; k++)
+		if (pl_camera_to_eye(&w->fr->cam, m->pos[m->vidx[k]], &e[k - a]))
+			return PL_ERR_RANGE;
+	*n = (int)(b - a);
+	return 0;
+}
+
+/* Rows of a polygon in eye space: exact when every corner projects, else from
+** the clipped polygon. Returns 0 or PL_YSCAN_SKIP. */
+static int poly_rows(const wk *w, const pl_vec3 *e, int n, int32_t *y0, int32_t *y1)
+{
+	pl_q16 ymin = PL_Q16_MAX, ymax = PL_Q16_MIN;
+	int i;
+	for (i = 0; i < n; i++) {
+		pl_q16 x, y;
+		pl_depth d;
+		if (pl_camera_project(&w->fr->cam, e[i], &x, &y, &d))
+			break;
+		if (y < ymin) ymin = y;
+		if (y > ymax) ymax = y;
+	}
+	if (i < n) {
+		pl_clip_vert cin[PL_MAX_POLY_VERTS], out[PL_MAX_POLY_VERTS];
+		int m;
+		for (i = 0; i < n; i++)
+			cin[i].e = e[i];
+		m = pl_clip_polygon(&w->fr->cam, cin, n, 0, out);
+		if (m < 3)
+			return PL_YSCAN_SKIP;
+		ymin = PL_Q16_MAX;
+		ymax = PL_Q16_MIN;
+		for (i = 0; i < m; i++) {
+			pl_q16 x, y;
+			pl_depth d;
+			pl_camera_project(&w->fr->cam, out[i].e, &x, &y, &d);
+			if (y < ymin) ymin = y;
+			if (y > ymax) ymax = y;
+		}
+	}
+	*y0 = pl_px_ceil(ymin);
+	*y1 = pl_px_ceil(ymax) - 1;
+	return 0;
+}
+
+/* Rows of a patch from its control hull (one row of margin for the rounding of
+** grid points); the whole image when the hull leaves the projectable region. */
+static int patch_hull_rows(const wk *w, const pl_patch *p, int32_t *y0, int32_t *y1, int *clip)
+{
+	pl_q16 ymin = PL_Q16_MAX, ymax = PL_Q16_MIN;
+	int i, j;
+	*clip = 0;
+	for (i = 0; i < 4; i++)
+		for (j = 0; j < 4; j++) {
+			pl_vec3 e;
+			pl_q16 x, y;
+			pl_depth d;
+			if (pl_camera_to_eye(&w->fr->cam, p->b[i][j], &e))
+				return PL_ERR_RANGE;
+			if (pl_camera_project(&w->fr->cam, e, &x, &y, &d)) {
+				*clip = 1;
+				continue;
+			}
+			if (y < ymin) ymin = y;
+			if (y > ymax) ymax = y;
+		}
+	if (*clip) {
+		*y0 = 0;
+		*y1 = w->fr->height - 1;
+		return 0;
+	}
+	*y0 = pl_px_ceil(ymin) - 1;
+	*y1 = pl_px_ceil(ymax);
+	return 0;
+}
+
+static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
+{
+	const wk *w = ctx;
+	uint32_t o, i;
+	const pl_object *ob;
+	prim_locate(w, k, &o, &i);
+	ob = &w->sc->obj[o];
+	if (ob->mesh) {
+		pl_vec3 e[PL_MAX_POLY_VERTS];
+		int n, err = face_eye(w, ob->mesh, i, e, &n);
+		if (err)
+			return err;
+		return poly_rows(w, e, n, y0, y1);
+	} else {
+		int clip;
+		return patch_hull_rows(w, &ob->patches->patch[i], y0, y1, &clip);
+	}
+}
+
+/* ---- mesh faces ---------------------------------------------------------- */
+
+static int enter_face(wk *w, uint32_t o, uint32_t f)
+{
+	pl_frame *fr = w->fr;
+	const pl_object *ob = &w->sc->obj[o];
+	const pl_mesh *m = ob->mesh;
+	pl_vec3 e[PL_MAX_POLY_VERTS];
+	cvert cv[PL_MAX_POLY_VERTS];
+	wvert pv[PL_MAX_POLY_VERTS];
+	finfo fi;
+	uint32_t a = m->face_start[f], k;
+	int n, i, err, all = 1;
+	if ((err = face_eye(w, m, f, e, &n)))
+		return err;
+	memset(&fi, 0, sizeof fi);
+	fi.id = (uint16_t)(ob->id_base + 1 + f);
+	fi.mat = m->face_mat ? m->face_mat[f] : m->mat;
+	fi.mode = fr->shade_mesh;
+	fi.sub = 0;
+	if (fi.mode == PL_SHADE_FLAT) {
+		pl_nvec3 nf;
+		int64_t c[3] = { 0, 0, 0 };
+		for (i = 0; i < n; i++) {
+			c[0] += e[i].x;
+			c[1] += e[i].y;
+			c[2] += e[i].z;
+		}
+		pl_mesh_face_normal(m, f, &nf);
+		shade_at(fr, &w->sc->mat[fi.mat], pl_camera_dir_to_eye(&fr->cam, nf),
+		         pl_vec3_make((pl_q16)(c[0] / n), (pl_q16)(c[1] / n), (pl_q16)(c[2] / n)), fi.flat);
+		fi.have_flat = 1;
+	}
+	for (i = 0; i < n; i++) {
+		pl_nvec3 nw = { 0, 0, PL_Q30_ONE };
+		k = a + (uint32_t)i;
+		if (fi.mode != PL_SHADE_FLAT) {
+			if (m->nrm && m->nidx)
+				nw = m->nrm[m->nidx[k]];
+			else if (w->cn[o])
+				nw = w->cn[o][k];
+		}
+		cv[i].e = e[i];
+		vert_attrs(w, &fi, e[i], pl_camera_dir_to_eye(&fr->cam, nw), NULL, cv[i].a);
+		if (all && pl_camera_project(&fr->cam, e[i], &pv[i].x, &pv[i].y, &pv[i].z))
+			all = 0;
+		memcpy(pv[i].a, cv[i].a, sizeof pv[i].a);
+	}
+	return all ? add_fan(w, pv, n, &fi) : add_clipped(w, cv, n, &fi);
+}
+
+/* ---- patches, diced as the scan reaches their cells ---------------------- */
+
+/* Bernstein weights of degree 3 at t (Q30) and their derivatives / 3, computed
+** from min(t, 1 - t) so that w(1 - t) is exactly w(t) reversed, and summing to
+** exactly 2^30 (the largest weight takes the rounding remainder). */
+static inline int32_t mul30(int32_t a, int32_t b)
+{
+	return (int32_t)(((uint64_t)(uint32_t)a * (uint32_t)b + (1u << 29)) >> 30);
+}
+
+static void bern_weights(pl_q30 t, int32_t out[8])
+{
+	int flip = t > PL_Q30_ONE / 2;
+	int32_t x = flip ? PL_Q30_ONE - t : t, y = PL_Q30_ONE - x;
+	int32_t xx = mul30(x, x), xy = mul30(x, y), yy = mul30(y, y);
+	int32_t c[4], d[4];
+	int k;
+	c[3] = mul30(xx, x);
+	c[2] = 3 * mul30(xx, y);
+	c[1] = 3 * mul30(xy, y);
+	c[0] = PL_Q30_ONE - c[1] - c[2] - c[3];
+	d[0] = -yy;
+	d[1] = yy - 2 * xy;
+	d[2] = 2 * xy - xx;
+	d[3] = xx;
+	for (k = 0; k < 4; k++) {
+		out[k] = flip ? c[3 - k] : c[k];
+		out[4 + k] = flip ? -d[3 - k] : d[k];
+	}
+}
+
+static inline pl_vec3 CP(const pl_patch *p, int dir, int a, int b)
+{
+	return dir ? p->b[b][a] : p->b[a][b];
+}
+
+/* Evaluates grid line k of patch ps (n + 1 points) into out: projected vertices,
+** or eye-space ones when the patch is clipped. Line k is s = s_k (dir 0; points
+** j = 0..n) or t = t_k (dir 1; points i = 0..n). Positions: round(sum_b w_b
+** round(sum_a w_a P_ab)) along the line, which is one rounding of an exact sum on
+** every patch border. Returns 0, PL_ERR_RANGE, or 1 when a point cannot be
+** projected (the patch must be clipped). */
+static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positions_only,
+                     pl_q16 *ys)
+{
+	pl_frame *fr = w->fr;
+	const pl_patch *p = ps->p;
+	int dir = ps->dir;
+	uint32_t n = w->n, m;
+	const int32_t *wi = w->bw + 8 * k;
+	int64_t C[4][3], E[4][3];
+	int a, b, c;
+	finfo fi;
+	memset(&fi, 0, sizeof fi);
+	fi.mode = fr->shade_patch;
+	fi.mat = ps->mat;
+	fi.patch = p;
+	/* the line's four control points (and their derivative across the line) */
+	for (b = 0; b < 4; b++) {
+		for (c = 0; c < 3; c++) {
+			int64_t sv = 0, sd = 0;
+			for (a = 0; a < 4; a++) {
+				pl_vec3 q = CP(p, dir, a, b);
+				int32_t qc = c == 0 ? q.x : c == 1 ? q.y : q.z;
+				sv += (int64_t)wi[a] * qc;
+				sd += (int64_t)wi[4 + a] * qc;
+			}
+			C[b][c] = pl_rshr64(sv, 30);
+			E[b][c] = pl_rshr64(sd, 30);
+		}
+	}
+	for (m = 0; m <= n; m++) {
+		const int32_t *wm = w->bw + 8 * m;
+		int64_t pos[3], da[3], db[3];
+		pl_vec3 pw, e;
+		pl_nvec3 nrm;
+		pl_q30 st[2];
+		for (c = 0; c < 3; c++) {
+			int64_t sv = 0, s1 = 0, s2 = 0;
+			for (b = 0; b < 4; b++) {
+				sv += (int64_t)wm[b] * C[b][c];
+				s1 += (int64_t)wm[b] * E[b][c];      /* across the line */
+				s2 += (int64_t)wm[4 + b] * C[b][c];  /* along the line */
+			}
+			pos[c] = pl_rshr64(sv, 30);
+			da[c] = pl_rshr64(s1, 14);
+			db[c] = pl_rshr64(s2, 14);
+		}
+		pw = pl_vec3_make(sat32(pos[0]), sat32(pos[1]), sat32(pos[2]));
+		if (pl_camera_to_eye(&fr->cam, pw, &e))
+			return PL_ERR_RANGE;
+		if (positions_only) {
+			pl_q16 x, y;
+			pl_depth d;
+			if (pl_camera_project(&fr->cam, e, &x, &y, &d))
+				return 1;
+			ys[m] = y;
+			continue;
+		}
+		st[0] = pl_dice_param(dir ? m : k, n);
+		st[1] = pl_dice_param(dir ? k : m, n);
+		{
+			/* normal = dQ/ds x dQ/dt; dir 0: across = s, along = t */
+			const int64_t *ds = dir ? db : da, *dt = dir ? da : db;
+			int64_t cr[3];
+			pl_q30 u[3];
+			int32_t s3[3], t3[3];
+			unsigned sh = fit_shift(ds, 3, INT32_MAX / 2), th = fit_shift(dt, 3, INT32_MAX / 2);
+			for (c = 0; c < 3; c++) {
+				s3[c] = (int32_t)(sh ? pl_rshr64(ds[c], sh) : ds[c]);
+				t3[c] = (int32_t)(th ? pl_rshr64(dt[c], th) : dt[c]);
+			}
+			cr[0] = (int64_t)s3[1] * t3[2] - (int64_t)s3[2] * t3[1];
+			cr[1] = (int64_t)s3[2] * t3[0] - (int64_t)s3[0] * t3[2];
+			cr[2] = (int64_t)s3[0] * t3[1] - (int64_t)s3[1] * t3[0];
+			if (pl_normalize64_q30(cr[0], cr[1], cr[2], u) == 0) {
+				nrm = (pl_nvec3){ u[0], u[1], u[2] };
+			} else {
+				/* a collapsed edge or corner: the limit normal */
+				pl_vec3 dp;
+				pl_q30 dst[2];
+				pl_dice_point(p, n, dir ? m : k, dir ? k : m, &dp, &nrm, dst);
+			}
+			nrm = pl_camera_dir_to_eye(&fr->cam, nrm);
+		}
+		if (ps->clip) {
+			cvert *cv = (cvert *)out + m;
+			cv->e = e;
+			vert_attrs(w, &fi, e, nrm, st, cv->a);
+		} else {
+			wvert *v = (wvert *)out + m;
+			if (pl_camera_project(&fr->cam, e, &v->x, &v->y, &v->z))
+				return 1;
+			vert_attrs(w, &fi, e, nrm, st, v->a);
+		}
+	}
+	return 0;
+}
+
+static inline uint16_t *patch_lines(wpatch *ps) { return (uint16_t *)(ps + 1); }
+static inline uint16_t *patch_lref(wpatch *ps, uint32_t n) { return patch_lines(ps) + n + 1; }
+static inline wcell *patch_cells(wpatch *ps, uint32_t n)
+{
+	return (wcell *)(void *)(patch_lines(ps) + 2 * (n + 1) + ((2 * (n + 1)) & 1));
+}
+
+static size_t patch_bytes(uint32_t n, uint32_t ncell)
+{
+	return sizeof(wpatch) + (2 * ((size_t)n + 1) + 1) * sizeof(uint16_t) + (size_t)ncell * sizeof(wcell);
+}
+
+static size_t line_bytes(uint32_t n)
+{
+	return ((size_t)n + 1) * sizeof(wvert);
+}
+
+/* Sets up patch q of object o when the scan reaches its hull: first rows of its
+** cells (a positions-only pass), their order, and the line direction. */
+static int enter_patch(wk *w, uint32_t o, uint32_t q)
+{
+	const pl_object *ob = &w->sc->obj[o];
+	const pl_patch *p = &ob->patches->patch[q];
+	uint32_t n = w->n, i, j, nc = 0, th = 0, nh;
+	int32_t H = w->fr->height;
+	int err, clip;
+	int32_t hy0, hy1;
+	wpatch tmp, *ps;
+	int16_t *cy0 = NULL, *cy1 = NULL;
+	uint32_t tmp_bytes = 0;
+	memset(&tmp, 0, sizeof tmp);
+	tmp.p = p;
+	tmp.id = (uint16_t)(ob->id_base + 1 + q);
+	tmp.mat = ob->patches->patch_mat ? ob->patches->patch_mat[q] : ob->patches->mat;
+	if ((err = patch_hull_rows(w, p, &hy0, &hy1, &clip)))
+		return err;
+	tmp.clip = (uint16_t)clip;
+	if (!clip) {
+		/* first rows of the grid points, then of the cells */
+		pl_q16 *gy;
+		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 2 * (size_t)n * n * sizeof(int16_t);
+		th = pl_pool_alloc(&w->pool, gbytes);
+		if (!th)
+			return PL_ERR_NOMEM;
+		tmp_bytes = (uint32_t)gbytes;
+		gy = pl_pool_ptr(&w->pool, th);
+		cy0 = (int16_t *)(void *)(gy + (n + 1) * (n + 1));
+		cy1 = cy0 + n * n;
+		tmp.dir = 0;
+		for (i = 0; i <= n && !tmp.clip; i++) {
+			int r = eval_line(w, &tmp, i, NULL, 1, gy + i * (n + 1));
+			if (r < 0) {
+				pl_pool_free(&w->pool, th, gbytes);
+				return r;
+			}
+			if (r)
+				tmp.clip = 1;
+		}
+		if (!tmp.clip) {
+			/* margin: a cell may start 1/256 pixel early (lines are evaluated
+			** in either direction later, with different roundings inside) */
+			for (i = 0; i < n; i++)
+				for (j = 0; j < n; j++) {
+					pl_q16 a = gy[i * (n + 1) + j], b = gy[(i + 1) * (n + 1) + j];
+					pl_q16 c = gy[(i + 1) * (n + 1) + j + 1], d = gy[i * (n + 1) + j + 1];
+					pl_q16 lo = a, hi = a;
+					int32_t r0, r1;
+					lo = b < lo ? b : lo;
+					hi = b > hi ? b : hi;
+					lo = c < lo ? c : lo;
+					hi = c > hi ? c : hi;
+					lo = d < lo ? d : lo;
+					hi = d > hi ? d : hi;
+					r0 = pl_px_ceil((int64_t)lo - 256);
+					r1 = pl_px_ceil((int64_t)hi + 256) - 1;
+					if (r0 < 0) r0 = 0;
+					if (r1 >= H) r1 = H - 1;
+					if (r1 < r0 || r1 < w->row) {
+						cy0[i * n + j] = -1;
+						continue;
+					}
+					cy0[i * n + j] = (int16_t)r0;
+					cy1[i * n + j] = (int16_t)r1;
+					nc++;
+				}
+		}
+	}
+	if (tmp.clip) {
+		if (th)
+			pl_pool_free(&w->pool, th, tmp_bytes);
+		th = 0;
+		nc = n * n;
+	}
+	nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc));
+	if (!nh) {
+		if (th)
+			pl_pool_free(&w->pool, th, tmp_bytes);
+		return PL_ERR_NOMEM;
+	}
+	ps = pl_pool_ptr(&w->pool, nh);
+	*ps = tmp;
+	ps->ncell = nc;
+	ps->cur = 0;
+	ps->bytes = (uint32_t)patch_bytes(n, nc);
+	memset(patch_lines(ps), 0, 2 * ((size_t)n + 1) * sizeof(uint16_t));
+	{
+		wcell *cl = patch_cells(ps, n);
+		uint16_t *lref = patch_lref(ps, n);
+		uint32_t c = 0;
+		if (ps->clip) {
+			for (i = 0; i < n * n; i++) {
+				cl[i].cell = (uint16_t)i;
+				cl[i].y0 = 0;
+			}
+			ps->dir = 0;
+		} else {
+			/* direction: the one whose lines stay alive for fewer rows */
+			int64_t life[2] = { 0, 0 };
+			int d;
+			for (d = 0; d < 2; d++) {
+				uint32_t l;
+				for (l = 0; l <= n; l++) {
+					int32_t lo = INT32_MAX, hi = -1;
+					uint32_t mm;
+					for (mm = 0; mm < n; mm++) {
+						uint32_t kk;
+						for (kk = l ? l - 1 : 0; kk <= l && kk < n; kk++) {
+							int16_t y = d ? cy0[mm * n + kk] : cy0[kk * n + mm];
+							if (y < 0)
+								continue;
+							if (y < lo) lo = y;
+							if (y > hi) hi = y;
+						}
+					}
+					if (hi >= 0)
+						life[d] += hi - lo + 1;
+				}
+			}
+			ps->dir = life[1] < life[0] ? 1 : 0;
+			for (i = 0; i < n * n; i++)
+				if (cy0[i] >= 0) {
+					/* insertion by first row (cells arrive nearly sorted by row) */
+					uint32_t at = c;
+					while (at > 0 && cl[at - 1].y0 > (uint16_t)cy0[i]) {
+						cl[at] = cl[at - 1];
+						at--;
+					}
+					cl[at].cell = (uint16_t)i;
+					cl[at].y0 = (uint16_t)cy0[i];
+					c++;
+				}
+			pl_pool_free(&w->pool, th, tmp_bytes);
+		}
+		for (i = 0; i < nc; i++) {
+			uint32_t ci = cl[i].cell / n, cj = cl[i].cell % n;
+			uint32_t l = ps->dir ? cj : ci;
+			lref[l]++;
+			lref[l + 1]++;
+		}
+	}
+	ps->next = (uint16_t)w->patches;
+	w->patches = nh;
+	return 0;
+}
+
+static int patch_line(wk *w, wpatch *ps, uint32_t l, void **out)
+{
+	uint16_t *lines = patch_lines(ps);
+	if (!lines[l]) {
+		uint32_t h = pl_pool_alloc(&w->pool, line_bytes(w->n));
+		int r;
+		if (!h)
+			return PL_ERR_NOMEM;
+		/* the pool does not move: ps stays valid */
+		lines[l] = (uint16_t)h;
+		r = eval_line(w, ps, l, pl_pool_ptr(&w->pool, h), 0, NULL);
+		if (r < 0)
+			return r;
+		if (r > 0)
+			return PL_ERR_RANGE;   /* hull said projectable; rounding said not */
+	}
+	*out = pl_pool_ptr(&w->pool, lines[l]);
+	return 0;
+}
+
+static void patch_line_unref(wk *w, wpatch *ps, uint32_t l)
+{
+	uint16_t *lref = patch_lref(ps, w->n), *lines = patch_lines(ps);
+	if (--lref[l] == 0 && lines[l]) {
+		pl_pool_free(&w->pool, lines[l], line_bytes(w->n));
+		lines[l] = 0;
+	}
+}
+
+/* Builds the two triangles of cell c: corners (i,j), (i+1,j), (i+1,j+1), (i,j+1). */
+static int enter_cell(wk *w, wpatch *ps, uint32_t c)
+{
+	uint32_t n = w->n, i = c / n, j = c % n;
+	uint32_t la = ps->dir ? j : i;
+	void *L0, *L1;
+	finfo fi;
+	int err;
+	/* corner (i + di, j + dj) is point (dir ? i + di : j + dj) of line (dir ? j + dj : i + di) */
+	if ((err = patch_line(w, ps, la, &L0)) || (err = patch_line(w, ps, la + 1, &L1)))
+		return err;
+	memset(&fi, 0, sizeof fi);
+	fi.id = ps->id;
+	fi.mat = ps->mat;
+	fi.mode = w->fr->shade_patch;
+	fi.patch = ps->p;
+	fi.sub = 2 * c;
+	{
+		/* corners in the order a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1) */
+		uint32_t pa = ps->dir ? i : j;
+		if (ps->clip) {
+			const cvert *A = L0, *B = L1;
+			cvert q[4];
+			if (ps->dir) {   /* L0: t = t_j (points i), L1: t = t_j+1 */
+				q[0] = A[pa]; q[1] = A[pa + 1]; q[2] = B[pa + 1]; q[3] = B[pa];
+			} else {         /* L0: s = s_i (points j), L1: s = s_i+1 */
+				q[0] = A[pa]; q[1] = B[pa]; q[2] = B[pa + 1]; q[3] = A[pa + 1];
+			}
+			err = add_clipped(w, q, 4, &fi);
+		} else {
+			const wvert *A = L0, *B = L1;
+			wvert q[4];
+			if (ps->dir) {
+				q[0] = A[pa]; q[1] = A[pa + 1]; q[2] = B[pa + 1]; q[3] = B[pa];
+			} else {
+				q[0] = A[pa]; q[1] = B[pa]; q[2] = B[pa + 1]; q[3] = A[pa + 1];
+			}
+			err = add_fan(w, q, 4, &fi);
+		}
+	}
+	if (err)
+		return err;
+	patch_line_unref(w, ps, la);
+	patch_line_unref(w, ps, la + 1);
+	return 0;
+}
+
+/* Enters the cells of every active patch that start by the current row; frees
+** the patches whose cells are all built. */
+static int patches_row(wk *w)
+{
+	uint32_t prev = 0, h = w->patches;
+	while (h) {
+		wpatch *ps = pl_pool_ptr(&w->pool, h);
+		wcell *cl = patch_cells(ps, w->n);
+		int err;
+		while (ps->cur < ps->ncell && (int32_t)cl[ps->cur].y0 <= w->row) {
+			if ((err = enter_cell(w, ps, cl[ps->cur].cell)))
+				return err;
+			ps->cur++;
+		}
+		if (ps->cur == ps->ncell) {
+			uint32_t nx = ps->next;
+			if (prev)
+				((wpatch *)pl_pool_ptr(&w->pool, prev))->next = (uint16_t)nx;
+			else
+				w->patches = nx;
+			pl_pool_free(&w->pool, h, ps->bytes);
+			h = nx;
+		} else {
+			prev = h;
+			h = ps->next;
+		}
+	}
+	return 0;
+}
+
+/* ---- the row ----------------------------------------------------------- */
+
+static inline uint32_t face_key(const wface *f)
+{
+	return (uint32_t)f->id << 16 | f->sub;
+}
+
+static inline int64_t face_depth(const wface *f, int32_t px, int32_t py)
+{
+	return f->zr + ((int64_t)f->za * (px - f->xr) + (int64_t)f->zb * (py - f->yr)) * pow2(f->zsh);
+}
+
+/* f in front of g at pixel x of the row (ties by key). */
+static inline int in_front(const wface *f, const wface *g, int32_t x, int32_t y)
+{
+	int64_t a = face_depth(f, x, y), b = face_depth(g, x, y);
+	return a < b || (a == b && face_key(f) < face_key(g));
+}
+
+/* Emits pixels [x0, x1) of the current row from face fh. */
+static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
+{
+	pl_frame *fr = w->fr;
+	const wface *f = FACE(w, fh);
+	pl_span sp;
+	int32_t y = w->row, k;
+	int kind;
+	int64_t sa = pow2(f->ash);
+	memset(&sp, 0, sizeof sp);
+	sp.y = y;
+	sp.x0 = x0;
+	sp.x1 = x1;
+	sp.id = f->id;
+	sp.mat = &w->sc->mat[f->mat];
+	sp.interp = PL_SPAN_Z;
+	sp.z = face_depth(f, x0, y) * 256;
+	sp.dz = (int64_t)f->za * pow2(f->zsh) * 256;
+	{
+		/* the face's shading: which attribute it carries depends on the primitive */
+		uint32_t o, i;
+		pl_shading mode;
+		const pl_patch *patch = NULL;
+		prim_locate(w, (uint32_t)f->id - 1, &o, &i);
+		if (w->sc->obj[o].mesh) {
+			mode = fr->shade_mesh;
+		} else {
+			mode = fr->shade_patch;
+			patch = &w->sc->obj[o].patches->patch[i];
+		}
+		kind = attr_kind(mode, patch != NULL);
+		if (mode == PL_SHADE_FLAT || kind == AT_RGB) {
+			sp.interp |= PL_SPAN_RGB;
+			for (k = 0; k < 3; k++) {
+				int64_t v = (int64_t)f->av[k] * 65536 +
+				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+				sp.rgb[k] = mode == PL_SHADE_FLAT ? f->av[k] * 65536 : sat32(v);
+				sp.drgb[k] = mode == PL_SHADE_FLAT ? 0 : sat32((int64_t)f->aa[k] * sa);
+			}
+			pl_line_put(fr, &sp, PL_PUT_DIRECT);
+		} else if (kind == AT_NRM) {
+			sp.interp |= PL_SPAN_NRM;
+			for (k = 0; k < 3; k++) {
+				int64_t v = (int64_t)f->av[k] * 65536 +
+				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+				sp.n[k] = sat32(v);
+				sp.dn[k] = sat32((int64_t)f->aa[k] * sa);
+			}
+			pl_line_put(fr, &sp, PL_PUT_DIRECT);
+		} else {
+			/* exact: the patch's own normal at each pixel's (s, t) */
+			int32_t x;
+			for (x = x0; x < x1; x++) {
+				pl_q30 st[2];
+				pl_nvec3 nn;
+				for (k = 0; k < 2; k++) {
+					int64_t v = (int64_t)f->av[k] * 65536 +
+					            ((int64_t)f->aa[k] * (x - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+					st[k] = (pl_q30)clamp64(v, 0, PL_Q30_ONE);
+				}
+				if (pl_patch_normal(patch, st[0], st[1], &nn))
+					nn = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+				nn = pl_camera_dir_to_eye(&fr->cam, nn);
+				sp.x0 = x;
+				sp.x1 = x + 1;
+				sp.z = face_depth(f, x, y) * 256;
+				sp.interp = PL_SPAN_Z | PL_SPAN_NRM | PL_SPAN_ST;
+				sp.n[0] = nn.x;
+				sp.n[1] = nn.y;
+				sp.n[2] = nn.z;
+				sp.st[0] = st[0];
+				sp.st[1] = st[1];
+				pl_line_put(fr, &sp, PL_PUT_DIRECT);
+			}
+		}
+	}
+}
+
+/* Emission with merging of touching pieces of one face. */
+typedef struct pend_emit { uint32_t fh; int32_t x0, x1; } pend_emit;
+
+static void put_piece(wk *w, pend_emit *pe, uint32_t fh, int32_t x0, int32_t x1)
+{
+	if (pe->fh == fh && pe->x1 == x0) {
+		pe->x1 = x1;
+		return;
+	}
+	if (pe->fh)
+		emit(w, pe->fh, pe->x0, pe->x1);
+	pe->fh = fh;
+	pe->x0 = x0;
+	pe->x1 = x1;
+}
+
+/* First pixel in (x0, x1) where f gets in front of g, given g in front at x0 and
+** f in front at x1 - 1 (so the depth difference falls). */
+static int32_t cross_px(const wface *f, const wface *g, int32_t x0, int32_t y)
+{
+	int64_t g0 = face_depth(f, x0, y) - face_depth(g, x0, y);   /* >= 0 */
+	int64_t s = (int64_t)f->za * pow2(f->zsh) - (int64_t)g->za * pow2(g->zsh);   /* < 0 */
+	int64_t k;
+	if (s >= 0)
+		return x0 + 1;   /* cannot happen for exact affine depths */
+	if (face_key(f) < face_key(g))
+		k = (g0 + (-s) - 1) / (-s);   /* g0 + s k <= 0 */
+	else
+		k = g0 / (-s) + 1;            /* g0 + s k < 0 */
+	if (k < 1)
+		k = 1;
+	return (int32_t)clamp64(x0 + k, x0 + 1, INT32_MAX);
+}
+
+/* Resolves pixels [x0, x1) with the faces present; cand is a face to try first
+** (last row's), 0 for none. Returns the single face that won the whole span,
+** or 0 when it split (or was empty). *kept: cand won without a search. */
+static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_t cand, int *kept)
+{
+	uint32_t np = w->npres, i, win = 0, first = 0;
+	int32_t y = w->row;
+	int whole = 1;
+	*kept = 0;
+	if (w->st)
+		w->st->fragments += np * (uint32_t)(x1 - x0);
+	if (np == 1) {
+		put_piece(w, pe, w->pres[0], x0, x1);
+		return w->pres[0];
+	}
+	if (cand) {
+		/* last row's face: it must be present (its handle may have been reused)
+		** and in front of every other face at both ends */
+		const wface *c = FACE(w, cand);
+		int ok = 0;
+		for (i = 0; i < np; i++)
+			if (w->pres[i] == cand)
+				ok = 1;
+		for (i = 0; ok && i < np; i++) {
+			const wface *f = FACE(w, w->pres[i]);
+			if (w->pres[i] == cand)
+				continue;
+			if (!in_front(c, f, x0, y) || !in_front(c, f, x1 - 1, y))
+				ok = 0;
+		}
+		if (ok) {
+			*kept = 1;
+			put_piece(w, pe, cand, x0, x1);
+			return cand;
+		}
+	}
+	while (x0 < x1) {
+		const wface *W;
+		int32_t end = x1;
+		win = w->pres[0];
+		for (i = 1; i < np; i++)
+			if (in_front(FACE(w, w->pres[i]), FACE(w, win), x0, y))
+				win = w->pres[i];
+		W = FACE(w, win);
+		for (i = 0; i < np; i++) {
+			const wface *f = FACE(w, w->pres[i]);
+			if (w->pres[i] != win && in_front(f, W, x1 - 1, y)) {
+				int32_t c = cross_px(f, W, x0, y);
+				if (c < end)
+					end = c;
+			}
+		}
+		if (!first)
+			first = win;
+		else if (win != first)
+			whole = 0;
+		put_piece(w, pe, win, x0, end);
+		x0 = end;
+	}
+	return whole ? first : 0;
+}
+
+static int present_add(wk *w, uint32_t fh)
+{
+	int err = grow(w, &w->pres_h, &w->pres, &w->cpres, w->npres + 1);
+	if (err)
+		return err;
+	w->pres[w->npres++] = (uint16_t)fh;
+	return 0;
+}
+
+static void present_remove(wk *w, uint32_t fh)
+{
+	uint32_t i;
+	for (i = 0; i < w->npres; i++)
+		if (w->pres[i] == fh) {
+			w->pres[i] = w->pres[--w->npres];
+			return;
+		}
+}
+
+/* Steps the AEL to the current row: retires edges past their last row, moves
+** the others, brings in pending edges, and sorts by x (insertion sort). */
+static int ael_advance(wk *w, int32_t dy)
+{
+	uint32_t i, k = 0;
+	int err;
+	w->changed = 0;
+	for (i = 0; i < w->nael; i++) {
+		uint32_t eh = w->ael[i];
+		wedge *e = EDGE(w, eh);
+		if ((int32_t)e->last < w->row) {
+			free_edge(w, eh);
+			w->changed++;
+			continue;
+		}
+		e->x = sat32((int64_t)e->x + (int64_t)dy * e->dx);
+		w->ael[k++] = (uint16_t)eh;
+	}
+	w->nael = k;
+	while (w->npend && (int32_t)EDGE(w, w->pend[0])->aux <= w->row)
+		if ((err = edge_activate(w, pend_pop(w))))
+			return err;
+	return 0;
+}
+
+static void ael_sort(wk *w)
+{
+	uint32_t i;
+	for (i = 1; i < w->nael; i++) {
+		uint16_t eh = w->ael[i];
+		int32_t x = EDGE(w, eh)->x;
+		uint32_t j = i;
+		while (j > 0 && EDGE(w, w->ael[j - 1])->x > x) {
+			w->ael[j] = w->ael[j - 1];
+			j--;
+		}
+		if (j != i) {
+			w->ael[j] = eh;
+			w->changed++;
+		}
+	}
+}
+
+/* Walks the AEL: faces on and off at each crossing, spans solved between. */
+static int walk_row(wk *w, int coherent)
+{
+	int32_t W = w->fr->width, prev = INT32_MIN;
+	uint32_t i, prev_edge = 0;
+	pend_emit pe = { 0, 0, 0 };
+	int err, all_kept = coherent;
+	w->npres = 0;
+	for (i = 0; i < w->nael; i++) {
+		uint32_t eh = w->ael[i];
+		wedge *e = EDGE(w, eh);
+		int32_t p = pl_px_ceil(e->x);
+		int s;
+		if (p < 0)
+			p = 0;
+		if (p > W)
+			p = W;
+		if (prev_edge) {
+			wedge *pe_ = EDGE(w, prev_edge);
+			if (p > prev && w->npres > 0) {
+				int kept;
+				uint32_t cand = coherent ? pe_->aux : 0;
+				uint32_t win;
+				win = solve_span(w, &pe, prev, p, cand, &kept);
+				if (w->npres > 1 && !kept)
+					all_kept = 0;
+				pe_->aux = (uint16_t)win;
+			} else if (p > prev) {
+				pe_->aux = 0;
+			}
+		}
+		for (s = 0; s < 2; s++) {
+			uint32_t sl = e->f[s];
+			wface *f;
+			if (!sl)
+				continue;
+			f = FACE(w, FACE_H(sl));
+			if (sl & FACE_OUT) {
+				if (--f->cnt == 0)
+					present_remove(w, FACE_H(sl));
+			} else if (++f->cnt == 1 && (err = present_add(w, FACE_H(sl)))) {
+				return err;
+			}
+		}
+		/* a face left before it entered (rounding at a vertex) gets cnt -1; it
+		** comes back to 0 at its other edge and is never present */
+		if (p > prev)
+			prev = p;
+		prev_edge = eh;
+	}
+	/* faces still counted (an edge pair clipped by rounding): reset */
+	for (i = 0; i < w->npres; i++)
+		FACE(w, w->pres[i])->cnt = 0;
+	w->npres = 0;
+	if (pe.fh)
+		emit(w, pe.fh, pe.x0, pe.x1);
+	if (coherent && all_kept && w->st)
+		w->st->coherent_lines++;
+	return 0;
+}
+
+/* ---- the frame ----------------------------------------------------------- */
+
+static int setup(wk *w, pl_frame *fr)
+{
+	const pl_scene *s = fr->scene;
+	uint32_t k, total = 0;
+	int err;
+	memset(w, 0, sizeof *w);
+	w->fr = fr;
+	w->sc = s;
+	w->st = fr->stats;
+	w->n = fr->opts->dice;
+	w->obj_first = pl_arena_array(fr->arena, (size_t)s->nobj + 1, sizeof *w->obj_first);
+	w->cn = pl_arena_array(fr->arena, s->nobj ? s->nobj : 1, sizeof *w->cn);
+	if (!w->obj_first || !w->cn)
+		return PL_ERR_NOMEM;
+	for (k = 0; k < s->nobj; k++) {
+		const pl_object *o = &s->obj[k];
+		w->obj_first[k] = total;
+		total += o->mesh ? o->mesh->nface : o->patches ? o->patches->n : 0;
+		w->cn[k] = NULL;
+		if (o->mesh && !o->mesh->nrm && fr->shade_mesh != PL_SHADE_FLAT &&
+		    (err = pl_mesh_corner_normals(o->mesh, fr->opts->crease_cos, fr->arena, &w->cn[k])))
+			return err;
+	}
+	w->obj_first[s->nobj] = total;
+	w->bw = pl_arena_array(fr->arena, ((size_t)w->n + 1) * 8, sizeof *w->bw);
+	if (!w->bw)
+		return PL_ERR_NOMEM;
+	for (k = 0; k <= w->n; k++)
+		bern_weights(pl_dice_param(k, w->n), w->bw + 8 * k);
+	if ((err = pl_yscan_init(&w->ys, fr, total, prim_rows, w)))
+		return err;
+	pl_pool_init(&w->pool, fr->arena);
+	return 0;
+}
+
+static int run_pass(wk *w, int pass)
+{
+	pl_frame *fr = w->fr;
+	int32_t y, H = fr->height;
+	int err;
+	pl_yscan_pass(&w->ys, pass);
+	pl_pool_reset(&w->pool);
+	w->ael_h = w->pend_h = w->pres_h = 0;
+	w->ael = w->pend = w->pres = NULL;
+	w->nael = w->cael = w->npend = w->cpend = w->npres = w->cpres = 0;
+	w->patches = 0;
+	w->last_row = -1;
+	for (y = w->ys.first; y < H; y += w->ys.step) {
+		uint32_t a, b, k;
+		int coherent;
+		w->row = y;
+		if ((err = ael_advance(w, w->last_row < 0 ? 0 : y - w->last_row)))
+			return err;
+		pl_yscan_entering(&w->ys, y, &a, &b);
+		for (k = a; k < b; k++) {
+			uint32_t o, i;
+			prim_locate(w, w->ys.order[k], &o, &i);
+			err = w->sc->obj[o].mesh ? enter_face(w, o, i) : enter_patch(w, o, i);
+			if (err)
+				return err;
+		}
+		if ((err = patches_row(w)))
+			return err;
+		ael_sort(w);
+		coherent = w->last_row >= 0 && w->changed == 0;
+		pl_line_begin(fr, y);
+		if ((err = walk_row(w, coherent)))
+			return err;
+		if ((err = pl_line_end(fr)))
+			return err;
+		w->last_row = y;
+	}
+	return 0;
+}
+
+static int watkins_render(pl_frame *fr)
+{
+	wk w;
+	int p, err;
+	if ((err = setup(&w, fr)))
+		return err;
+	for (p = 0; p < w.ys.npasses; p++)
+		if ((err = run_pass(&w, p)))
+			return err;
+	return 0;
+}
+
+/* An upper bound: every primitive active at once (the peak is far lower; --stats
+** reports it). */
+static size_t watkins_arena_bytes(const pl_frame *fr)
+{
+	const pl_scene *s = fr->scene;
+	uint32_t k, total = 0, n = fr->opts->dice;
+	size_t b = ((size_t)s->nobj + 1) * (sizeof(uint32_t) + sizeof(void *)) + 4 * PL_ARENA_ALIGN;
+	size_t faces = 0, edges = 0, pool = 0, cn = 0;
+	for (k = 0; k < s->nobj; k++) {
+		const pl_object *o = &s->obj[k];
+		if (o->mesh) {
+			const pl_mesh *m = o->mesh;
+			size_t nc = m->face_start[m->nface];
+			total += m->nface;
+			faces += (nc - 2 * (size_t)m->nface + 6 * (size_t)m->nface);
+			edges += (nc + 12 * (size_t)m->nface);
+			if (!m->nrm && fr->shade_mesh != PL_SHADE_FLAT) {
+				size_t e = nc * sizeof(pl_nvec3) * 2 + m->nface * sizeof(pl_nvec3) +
+				           ((size_t)m->npos + 1) * sizeof(uint32_t) + nc * sizeof(uint32_t) + 4 * PL_ARENA_ALIGN;
+				cn += e;
+			}
+		} else if (o->patches) {
+			size_t cells = (size_t)n * n * o->patches->n;
+			total += o->patches->n;
+			faces += 2 * cells * 7;                  /* clipped cells fan up to 7 */
+			edges += cells * 16;
+			pool += o->patches->n * (patch_bytes(n, n * n) + PL_POOL_UNIT +
+			                         ((size_t)n + 1) * (line_bytes(n) + PL_POOL_UNIT) +
+			                         ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 4 * (size_t)n * n +
+			                         PL_POOL_UNIT);
+		}
+	}
+	b += cn + ((size_t)n + 1) * 8 * sizeof(int32_t) + pl_yscan_bytes(fr, total);
+	pool += faces * ((sizeof(wface) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT) +
+	        edges * PL_POOL_UNIT;
+	/* the AEL, pending heap and present set, grown by doubling */
+	pool += 3 * (4 * (edges + faces) * sizeof(uint16_t) + 64 * sizeof(uint16_t));
+	return b + pool + PL_POOL_UNIT;
+}
+
+const pl_method pl_method_watkins = {
+	"watkins", PL_M_MESHES | PL_M_STREAMS, watkins_render, watkins_arena_bytes
+};

@@ -1,0 +1,183 @@
+/* The Y scan shared by the scan-line methods: the y order of primitives, the
+** passes (fields), and the pool the active set lives in (see vis.h). */
+#include "vis.h"
+
+/* The row range of primitive k clipped to the image; 0 when it misses. */
+static int clipped_rows(pl_yscan_rows_fn rows, void *ctx, uint32_t k, int32_t h,
+                        int32_t *y0, int32_t *y1, int *err)
+{
+	int r = rows(ctx, k, y0, y1);
+	if (r < 0) {
+		*err = r;
+		return 0;
+	}
+	if (r == PL_YSCAN_SKIP || *y1 < *y0 || *y1 < 0 || *y0 >= h)
+		return 0;
+	if (*y0 < 0)
+		*y0 = 0;
+	return 1;
+}
+
+size_t pl_yscan_bytes(const pl_frame *fr, uint32_t nprim)
+{
+	return (size_t)nprim * sizeof(uint16_t) + ((size_t)fr->height + 1) * sizeof(uint16_t) +
+	       2 * PL_ARENA_ALIGN;
+}
+
+int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn rows,
+                  void *ctx)
+{
+	int32_t h = fr->height, r, y0, y1;
+	uint32_t k, n = 0;
+	int err = 0;
+	memset(ys, 0, sizeof *ys);
+	if (nprim > 65535)
+		return PL_ERR_ARG;
+	ys->height = h;
+	ys->porder = fr->port->order;
+	ys->npasses = ys->porder == PL_ORDER_RASTER || h < 2 ? 1 : 2;
+	ys->start = pl_arena_array(fr->arena, (size_t)h + 1, sizeof *ys->start);
+	if (!ys->start)
+		return PL_ERR_NOMEM;
+	memset(ys->start, 0, ((size_t)h + 1) * sizeof *ys->start);
+	/* count: start[y0 + 1]++ */
+	for (k = 0; k < nprim; k++) {
+		if (clipped_rows(rows, ctx, k, h, &y0, &y1, &err)) {
+			ys->start[y0 + 1]++;
+			n++;
+		}
+		if (err)
+			return err;
+	}
+	ys->n = n;
+	ys->order = pl_arena_array(fr->arena, n ? n : 1, sizeof *ys->order);
+	if (!ys->order)
+		return PL_ERR_NOMEM;
+	for (r = 0; r < h; r++)
+		ys->start[r + 1] = (uint16_t)(ys->start[r + 1] + ys->start[r]);
+	/* place: start[y0] is the next free slot of bucket y0 (bumped while placing,
+	** which leaves start[y0] = end of bucket y0 = old start[y0 + 1]) */
+	for (k = 0; k < nprim; k++)
+		if (clipped_rows(rows, ctx, k, h, &y0, &y1, &err))
+			ys->order[ys->start[y0]++] = (uint16_t)k;
+	if (err)
+		return err;
+	/* shift back: start[r] = #primitives with y0 < r */
+	for (r = h; r > 0; r--)
+		ys->start[r] = ys->start[r - 1];
+	ys->start[0] = 0;
+	pl_yscan_pass(ys, 0);
+	return 0;
+}
+
+void pl_yscan_pass(pl_yscan *ys, int p)
+{
+	ys->next = 0;
+	if (ys->npasses == 1) {
+		ys->first = 0;
+		ys->step = 1;
+	} else {
+		/* interlaced: top field (even rows) first, or bottom (odd rows) first */
+		int odd_first = ys->porder == PL_ORDER_INTERLACED_BOTTOM;
+		ys->first = (p == 0) == odd_first ? 1 : 0;
+		ys->step = 2;
+	}
+}
+
+void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b)
+{
+	uint32_t end;
+	if (y < 0)
+		end = 0;
+	else
+		end = y >= ys->height ? ys->n : ys->start[y + 1];
+	*a = ys->next;
+	*b = end > ys->next ? end : ys->next;
+	ys->next = *b;
+}
+
+/* ---- the pool ----
+** Units are PL_POOL_UNIT bytes (a multiple of PL_ARENA_ALIGN up to 16; larger
+** alignments are handled by carving whole units only, so consecutive carves stay
+** contiguous). Free blocks of one size are chained through their first uint16. */
+
+void pl_pool_init(pl_pool *p, pl_arena *a)
+{
+	memset(p, 0, sizeof *p);
+	p->arena = a;
+	p->mark = pl_arena_mark(a);
+}
+
+void pl_pool_reset(pl_pool *p)
+{
+	pl_arena_release(p->arena, p->mark);
+	p->base = NULL;
+	p->units = 0;
+	p->used = 0;
+	p->ncls = 0;
+}
+
+static uint32_t units_of(size_t bytes)
+{
+	size_t u = (bytes + PL_POOL_UNIT - 1) / PL_POOL_UNIT;
+	return u ? (uint32_t)(u > 65535 ? 65535 : u) : 1u;
+}
+
+uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
+{
+	uint32_t u = units_of(bytes), h;
+	int c;
+	unsigned char *m;
+	if (bytes > (size_t)PL_POOL_MAX_UNITS * PL_POOL_UNIT)
+		return 0;
+	for (c = 0; c < p->ncls; c++)
+		if (p->cls_size[c] == u && p->cls_head[c]) {
+			uint16_t nx;
+			h = p->cls_head[c];
+			memcpy(&nx, pl_pool_ptr(p, h), sizeof nx);
+			p->cls_head[c] = nx;
+			p->used += u;
+			return h;
+		}
+	if (p->units + u > PL_POOL_MAX_UNITS)
+		return 0;
+	/* PL_ARENA_ALIGN divides PL_POOL_UNIT (both powers of two, align <= 16) or is
+	** larger, in which case a carve may be padded: then the pool restarts its
+	** contiguity check below and fails cleanly */
+	m = pl_arena_alloc(p->arena, (size_t)u * PL_POOL_UNIT);
+	if (!m)
+		return 0;
+	if (!p->base)
+		p->base = m;
+	else if (m != p->base + (size_t)p->units * PL_POOL_UNIT)
+		return 0;   /* something else was carved from the arena meanwhile */
+	h = p->units + 1;
+	p->units += u;
+	p->used += u;
+	if (p->used > p->peak)
+		p->peak = p->used;
+	return h;
+}
+
+void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes)
+{
+	uint32_t u = units_of(bytes);
+	uint16_t nx;
+	int c;
+	if (!h)
+		return;
+	p->used -= u;
+	for (c = 0; c < p->ncls; c++)
+		if (p->cls_size[c] == u)
+			break;
+	if (c == p->ncls) {
+		if (p->ncls == PL_POOL_CLASSES)
+			return;   /* an unusual size: the block stays carved until the reset */
+		p->cls_size[c] = (uint16_t)u;
+		p->cls_head[c] = 0;
+		p->ncls++;
+	}
+	nx = p->cls_head[c];
+	memcpy(pl_pool_ptr(p, h), &nx, sizeof nx);
+	p->cls_head[c] = (uint16_t)h;
+}
