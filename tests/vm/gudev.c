@@ -410,7 +410,13 @@ static void do_set(char *args, char *out, size_t n)
 				D.formats[D.nformats++] = (uint8_t)strtoul(f, NULL, 16);
 		} else if (strcmp(tok, "lz4") == 0) D.lz4 = (unsigned)atoi(v);
 		else if (strcmp(tok, "maxbuf") == 0) D.maxbuf = (uint32_t)strtoul(v, NULL, 10);
-		else if (strcmp(tok, "hang") == 0) { D.hang = atoi(v); pthread_cond_broadcast(&D.cv); }
+		else if (strcmp(tok, "hang") == 0) {
+			/* Back from a hang the host has given up on the transfer it armed. */
+			D.hang = atoi(v);
+			if (!D.hang)
+				D.armed = 0;
+			pthread_cond_broadcast(&D.cv);
+		}
 		else if (strcmp(tok, "unplug") == 0) D.unplug_after = atol(v);
 		else if (strcmp(tok, "clearlog") == 0) { D.loglen = 0; D.log[0] = '\0'; }
 		else if (strcmp(tok, "stall") == 0) {

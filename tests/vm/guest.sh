@@ -95,6 +95,12 @@ main)
 	n=50; while ! fb=$(fb_named gud) && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
 	if [ -n "$fb" ]; then run usb gud-kernel $fb /tmp/gudev.sock
 	else plvm say "RESULT usb FAIL the kernel's gud driver made no frame buffer"; dmesg | tail -20; fi
+	# ... then the project's libusb host on the same device (it detaches the kernel driver).
+	plvm-usb usb gud-host /tmp/gudev.sock
+	[ $? -gt 1 ] && plvm say "RESULT usb FAIL plvm-usb crashed"
+	rmmod gud
+	plvm-usb usb gud-host2 /tmp/gudev.sock
+	[ $? -gt 1 ] && plvm say "RESULT usb FAIL plvm-usb crashed"
 	cat /tmp/gudev.log
 	;;
 fb16)
