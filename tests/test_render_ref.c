@@ -412,6 +412,20 @@ static void test_catmull_vs_reference(void)
 	CHECK_MSG(f.nn > 10000 && f.n_mean < 0.5, "catmull: mean normal error %.4f deg", f.n_mean);
 }
 
+/* Every other method the build has (pl_method_at()), measured the same way: the
+** figures are printed, and the visible patch must agree as for the z-buffer. */
+static void test_other_methods(void)
+{
+	unsigned i;
+	const pl_method *m;
+	for (i = 0; (m = pl_method_at(i)) != NULL; i++) {
+		figures f;
+		if (m == &pl_method_zbuffer || m == &pl_method_catmull)
+			continue;
+		method_vs_reference(m, pl_method_name(m), &f);
+	}
+}
+
 /* The z-buffer's figures for other dicing (printed; errors shrink as dice grows). */
 static void test_zbuffer_dice(void)
 {
@@ -680,6 +694,7 @@ int main(void)
 		RUN(test_camera_vs_reference);
 		RUN(test_zbuffer_vs_reference);
 		RUN(test_catmull_vs_reference);
+		RUN(test_other_methods);
 		RUN(test_zbuffer_dice);
 		RUN(test_mesh_vs_reference);
 		RUN(test_coons_same_ids);
