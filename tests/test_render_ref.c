@@ -187,6 +187,7 @@ typedef struct figures {
 	double w_mean, w_max;
 	long nst;           /* pixels with (s, t) from the method */
 	double st_mean, st_max;
+	long all_diff;      /* pixels (borders included) whose ids differ */
 	long flipped;       /* normals not turned towards the viewer */
 	long rows_bad;      /* rows not delivered exactly once to aux */
 } figures;
@@ -210,6 +211,8 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 		const rc_hit *h = &ref->px[i];
 		uint32_t id = c->id[i];
 		double nr[3], a, w, pe[3];
+		if (h->id != id)
+			f->all_diff++;
 		if (!away[i])
 			continue;
 		f->away++;
@@ -278,6 +281,8 @@ static void print_figures(const char *name, const figures *f)
 	       "(%ld px, %ld facing away); |w - w_ref| mean %.2e max %.2e\n",
 	       name, f->agree_obj_pct, f->away_obj, f->agree_pct, f->away, f->cover_pct,
 	       f->cover_bad, f->n_mean, f->n_p99, f->n_max, f->nn, f->flipped, f->w_mean, f->w_max);
+	printf("  %-8s all pixels, borders included: ids differ at %ld of %d (%.3f %%)\n", name,
+	       f->all_diff, W * H, 100.0 * f->all_diff / (W * H));
 	if (f->nst)
 		printf("  %-8s (s, t) from the method at %ld px: max(|ds|, |dt|) mean %.2e max %.2e\n",
 		       name, f->nst, f->st_mean, f->st_max);
