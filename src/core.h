@@ -137,6 +137,11 @@ struct pl_frame {
 		int16_t *err;           /* error-diffusion line, or NULL */
 		size_t line_bytes;
 		int field;              /* current field index */
+		int32_t x0, x1;         /* pixels [x0, x1) of the row were written (acc, cov);
+		                           the rest is background */
+		int32_t px0, px1;       /* the same for the previous row (cleared at begin) */
+		int fast_bg;            /* pixels pack independently (no dither, >= 8 bpp,
+		                           not YUV): background is packed once per line run */
 	} pipe;
 };
 

@@ -90,16 +90,28 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	if (wants_frags(fr, want_frags) &&
 	    pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &fr->pipe.own))
 		return PL_ERR_NOMEM;
+	/* acc and cov start empty for the whole line; later rows clear only what the
+	** row before them wrote */
+	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
+	memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
+	fr->pipe.px0 = fr->pipe.px1 = 0;
+	fr->pipe.fast_bg = pl_dither_resolve(fr->port->format, fr->dither) == PL_DITHER_NONE &&
+	                   pl_format_bpp(fr->port->format) >= 8 &&
+	                   fr->port->format != PL_FMT_YUYV && fr->port->format != PL_FMT_UYVY;
 	return 0;
 }
 
 void pl_line_begin(pl_frame *fr, int32_t y)
 {
 	size_t w = (size_t)fr->width;
+	size_t a = (size_t)fr->pipe.px0, n = (size_t)(fr->pipe.px1 - fr->pipe.px0);
 	fr->pipe.y = y;
 	fr->pipe.resolved_shaded = 0;
-	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
-	memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
+	/* only the pixels the last row wrote are not empty */
+	memset(fr->pipe.acc + 3 * a, 0, 3 * n * sizeof(pl_c15));
+	memset(fr->pipe.cov + a, 0, n * sizeof(uint16_t));
+	fr->pipe.x0 = fr->width;
+	fr->pipe.x1 = 0;
 	if (fr->pipe.own.depth) {
 		pl_fragline_clear(&fr->pipe.own, fr->width);
 		fr->pipe.frags = &fr->pipe.own;
@@ -117,6 +129,17 @@ void pl_line_frags(pl_frame *fr, pl_fragline *fl)
 {
 	fr->pipe.frags = fl;
 	fr->pipe.resolved_shaded = 0;
+	fr->pipe.x0 = 0;
+	fr->pipe.x1 = fr->width;
+}
+
+/* The row's written extent grows to [x0, x1). */
+static inline void touch(pl_frame *fr, int32_t x0, int32_t x1)
+{
+	if (x0 < fr->pipe.x0)
+		fr->pipe.x0 = x0;
+	if (x1 > fr->pipe.x1)
+		fr->pipe.x1 = x1;
 }
 
 pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy)
@@ -187,6 +210,7 @@ static void shade_resolved(pl_frame *fr)
 	fr->pipe.resolved_shaded = 1;
 	if (!fl)
 		return;
+	touch(fr, 0, fr->width);
 	for (x = 0; x < fr->width; x++) {
 		pl_c15 *c = fr->pipe.acc + 3 * x;
 		uint32_t id = fl->id[x];
@@ -323,6 +347,28 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 		return;
 	if ((mode == PL_PUT_OVER || mode == PL_PUT_ADD) && !fr->pipe.resolved_shaded)
 		shade_resolved(fr);
+	if (mode != PL_PUT_RESOLVE)
+		touch(fr, x0, x1);
+	if (mode == PL_PUT_DIRECT && !fl && attrs == (PL_SPAN_Z | PL_SPAN_RGB) && !sp->array) {
+		/* flat / Gouraud colour written straight: the common scan-line case.
+		** rgb + drgb * i stepped exactly (the same values as span_rgb()). */
+		int64_t r = (int64_t)sp->rgb[0] + (int64_t)sp->drgb[0] * (x0 - sp->x0);
+		int64_t g = (int64_t)sp->rgb[1] + (int64_t)sp->drgb[1] * (x0 - sp->x0);
+		int64_t b = (int64_t)sp->rgb[2] + (int64_t)sp->drgb[2] * (x0 - sp->x0);
+		pl_c15 *a = fr->pipe.acc + 3 * x0;
+		uint16_t *cv = fr->pipe.cov + x0;
+		for (x = x0; x < x1; x++, a += 3, cv++) {
+			int64_t v;
+			v = pl_asr64(r, 15); a[0] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			v = pl_asr64(g, 15); a[1] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			v = pl_asr64(b, 15); a[2] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			*cv = PL_C_ONE;
+			r += sp->drgb[0];
+			g += sp->drgb[1];
+			b += sp->drgb[2];
+		}
+		return;
+	}
 	for (x = x0; x < x1; x++) {
 		int32_t i = x - sp->x0;
 		pl_depth z = span_z(sp, i);
@@ -401,7 +447,9 @@ int pl_line_end(pl_frame *fr)
 	int32_t first;
 	if (!fr->pipe.resolved_shaded)
 		shade_resolved(fr);
-	for (x = 0; x < w; x++) {
+	if (fr->pipe.x1 < fr->pipe.x0)
+		fr->pipe.x0 = fr->pipe.x1 = 0;
+	for (x = fr->pipe.x0; x < fr->pipe.x1; x++) {
 		uint32_t cv = fr->pipe.cov[x];
 		if (cv) {
 			covered++;
@@ -427,7 +475,29 @@ int pl_line_end(pl_frame *fr)
 			return err;
 		fr->pipe.out_i ^= 1;
 	}
-	pl_pixel_pack_line(port->format, fr->dither, y, w, acc, fr->pipe.err, out);
+	if (fr->pipe.fast_bg) {
+		/* background: one packed pixel replicated, then the written extent */
+		size_t bpp = pl_format_bpp(port->format) / 8, n = (size_t)w * bpp, have;
+		int32_t e0 = fr->pipe.x0, e1 = fr->pipe.x1;
+		pl_pixel_pack_line(port->format, fr->dither, y, 1, bg, NULL, out);
+		for (have = bpp; have < n; have *= 2)
+			memcpy(out + have, out, have * 2 <= n ? have : n - have);
+		if (e1 > e0)
+			pl_pixel_pack_line(port->format, fr->dither, y, e1 - e0, acc + 3 * e0, NULL,
+			                   out + (size_t)e0 * bpp);
+	} else {
+		for (x = 0; x < w; x++)
+			if (x < fr->pipe.x0 || x >= fr->pipe.x1) {
+				acc[3 * x] = bg[0];
+				acc[3 * x + 1] = bg[1];
+				acc[3 * x + 2] = bg[2];
+			}
+		pl_pixel_pack_line(port->format, fr->dither, y, w, acc, fr->pipe.err, out);
+		fr->pipe.x0 = 0;      /* acc holds background everywhere now */
+		fr->pipe.x1 = w;
+	}
+	fr->pipe.px0 = fr->pipe.x0;
+	fr->pipe.px1 = fr->pipe.x1;
 	if ((err = port->ops->line(port->ctx, y, out, fr->pipe.line_bytes)))
 		return err;
 	if (fr->opts->aux && fr->pipe.frags) {

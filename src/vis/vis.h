@@ -134,6 +134,7 @@ void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b);
 #define PL_POOL_UNIT 16u
 #define PL_POOL_MAX_UNITS 32767u
 #define PL_POOL_CLASSES 12
+#define PL_POOL_SMALL 16         /* blocks under 16 units have a free list each */
 
 typedef struct pl_pool {
 	pl_arena *arena;
@@ -144,6 +145,7 @@ typedef struct pl_pool {
 	uint16_t cls_size[PL_POOL_CLASSES];  /* block size (units) of each free list */
 	uint16_t cls_head[PL_POOL_CLASSES];  /* first free block of that size, 0 = none */
 	int ncls;
+	uint16_t small[PL_POOL_SMALL];       /* free lists of blocks of 1..15 units */
 } pl_pool;
 
 /* An empty pool growing at the current top of `a`. */

@@ -130,9 +130,11 @@ typedef struct wk {
 	uint32_t *obj_first;        /* first primitive of each object, nobj + 1 */
 	pl_nvec3 **cn;              /* per object: corner normals, or NULL */
 	/* arrays in the pool */
-	uint32_t ael_h, pend_h, pres_h;
-	uint16_t *ael, *pend, *pres;
-	uint32_t nael, cael, npend, cpend, npres, cpres;
+	uint32_t ael_h, pend_h, pres_h, new_h;
+	uint16_t *ael, *pend, *pres, *fresh;
+	uint32_t nael, cael, npend, cpend, npres, cpres, nnew, cnew;
+	int kind;                   /* attribute kind of every face, or -1 (mixed) */
+	int mode;                   /* and its shading mode */
 	uint32_t patches;           /* active patch list */
 	int32_t row;                /* row being built */
 	int32_t last_row;           /* previous row of this pass, -1 at its start */
@@ -145,6 +147,9 @@ static inline wface *FACE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool
 static inline wedge *EDGE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool, h); }
 
 /* ---- small helpers ----------------------------------------------------- */
+
+static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p);
+static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y);
 
 static inline int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
 {
@@ -159,22 +164,6 @@ static inline int32_t sat32(int64_t v)
 static inline int64_t pow2(unsigned s)
 {
 	return (int64_t)1 << s;
-}
-
-/* trunc(a * 2^k / d) for d != 0, |a| < 2^58, |d| < 2^54, k a multiple of 8
-** (<= 24), saturated to +-lim. Long division in steps of 8 bits. */
-static int64_t muldiv_pow2(int64_t a, int64_t d, unsigned k, int64_t lim)
-{
-	int64_t q = a / d, r = a % d;
-	while (k) {
-		int64_t r8 = r * 256;
-		if (q > (lim >> 8) || q < -(lim >> 8))
-			return q > 0 ? lim : -lim;
-		q = q * 256 + r8 / d;
-		r = r8 % d;
-		k -= 8;
-	}
-	return clamp64(q, -lim, lim);
 }
 
 /* The smallest s such that every |v[i]| >> s <= lim. */
@@ -326,9 +315,10 @@ static int edge_activate(wk *w, uint32_t eh)
 	}
 	e->x = edge_x_at(e->x, e->dx, e->aux, w->row);
 	e->aux = 0;
-	if ((err = grow(w, &w->ael_h, &w->ael, &w->cael, w->nael + 1)))
+	/* new edges are sorted among themselves, then merged into the AEL */
+	if ((err = grow(w, &w->new_h, &w->fresh, &w->cnew, w->nnew + 1)))
 		return err;
-	w->ael[w->nael++] = (uint16_t)eh;
+	w->fresh[w->nnew++] = (uint16_t)eh;
 	w->changed++;
 	return 0;
 }
@@ -361,9 +351,9 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 	dy = (int64_t)u->y - t->y;
 	dxt = (int64_t)u->x - t->x;
 	/* x at the centre of row r0, and per row */
-	e->x = sat32((int64_t)t->x + pl_div64_round(((int64_t)r0 * PL_Q16_ONE + PL_Q16_ONE / 2 - t->y) * dxt,
-	                                            dy, NULL));
-	e->dx = sat32(pl_div64_round(dxt * PL_Q16_ONE, dy, NULL));
+	/* dy > 0; |(yc - y_top) dxt| < 2^62 in the guard band */
+	e->x = sat32((int64_t)t->x + ((int64_t)r0 * PL_Q16_ONE + PL_Q16_ONE / 2 - t->y) * dxt / dy);
+	e->dx = sat32(dxt * PL_Q16_ONE / dy);
 	e->last = (uint16_t)r1;
 	e->f[0] = (uint16_t)s0;
 	e->f[1] = (uint16_t)s1;
@@ -398,51 +388,61 @@ static uint32_t face_slot(uint32_t fh, const wvert *a, const wvert *b, const wve
 	return cr < 0 ? fh : (fh | FACE_OUT);
 }
 
+/* q * 2^k / d as trunc(a / d) 2^k + trunc((a % d) 2^k / d): |a % d| < |d|, so
+** (a % d) 2^k fits when |d| 2^k < 2^63. Saturated to +-lim. */
+static inline int64_t scaled_div(int64_t a, int64_t d, unsigned k, int64_t lim)
+{
+	int64_t q = a / d, r = a % d;
+	if (q > (lim >> k) || q < -(lim >> k))
+		return q > 0 ? lim : -lim;
+	return clamp64(q * pow2(k) + r * pow2(k) / d, -lim, lim);
+}
+
 /* Fills the planes of face f from three vertices; returns 0, or 1 when the
-** triangle has no area at 1/256 pixel (it covers no pixel centre then). */
+** triangle has no area at 1/16 pixel (it covers no pixel centre then). Slopes
+** come from Cramer's rule at 1/16 pixel: |dx|, |dy| < 2^20 in the guard band, so
+** det < 2^41, depth terms < 2^53 and attribute terms < 2^52. */
 static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na)
 {
-	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 8), ey1 = pl_rshr64((int64_t)v1->y - v0->y, 8);
-	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 8), ey2 = pl_rshr64((int64_t)v2->y - v0->y, 8);
-	int64_t det = ex1 * ey2 - ex2 * ey1, g[2], ga[6], dxq, dyq, X0, Y0, z;
+	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 12), ey1 = pl_rshr64((int64_t)v1->y - v0->y, 12);
+	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 12), ey2 = pl_rshr64((int64_t)v2->y - v0->y, 12);
+	int64_t det = ex1 * ey2 - ex2 * ey1, g[2], ga[6], dxq, dyq;
 	int32_t xr, yr;
 	int k;
 	if (det == 0)
 		return 1;
-	X0 = pl_rshr64(v0->x, 8);
-	Y0 = pl_rshr64(v0->y, 8);
 	xr = (int32_t)clamp64(pl_asr64(v0->x, 16), -32768, 32767);
 	yr = (int32_t)clamp64(pl_asr64(v0->y, 16), -32768, 32767);
 	f->xr = (int16_t)xr;
 	f->yr = (int16_t)yr;
-	dxq = (int64_t)xr * 256 + 128 - X0;     /* reference centre - v0, Q8 */
-	dyq = (int64_t)yr * 256 + 128 - Y0;
+	/* reference pixel centre - v0, Q16 (within a pixel) */
+	dxq = (int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x;
+	dyq = (int64_t)yr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->y;
 	{
-		/* depth * 2^8 per pixel: A * 2^16 / det, A = dz x dy cross terms */
+		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
-		int64_t A = dz1 * ey2 - dz2 * ey1, B = ex1 * dz2 - ex2 * dz1;
-		const int64_t lim = (int64_t)1 << 45;
 		unsigned s;
-		g[0] = muldiv_pow2(A, det, 16, lim);
-		g[1] = muldiv_pow2(B, det, 16, lim);
+		g[0] = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 45);
+		g[1] = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 45);
 		s = fit_shift(g, 2, INT32_MAX);
 		f->zsh = (uint8_t)s;
 		f->za = (int32_t)(s ? pl_rshr64(g[0], s) : g[0]);
 		f->zb = (int32_t)(s ? pl_rshr64(g[1], s) : g[1]);
-		z = (int64_t)v0->z * 256 + pl_asr64(g[0] * dxq + g[1] * dyq, 8);
-		f->zr = z;
+		/* |g| <= 2^45, |dq| <= 2^16 */
+		f->zr = (int64_t)v0->z * 256 + pl_asr64(g[0] * dxq + g[1] * dyq, 16);
 	}
 	for (k = 0; k < na; k++) {
+		/* Q30 per pixel = (cross term / det) * 16 */
 		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		ga[2 * k] = muldiv_pow2(d1 * ey2 - d2 * ey1, det, 8, INT32_MAX);
-		ga[2 * k + 1] = muldiv_pow2(ex1 * d2 - ex2 * d1, det, 8, INT32_MAX);
+		ga[2 * k] = scaled_div(d1 * ey2 - d2 * ey1, det, 4, INT32_MAX);
+		ga[2 * k + 1] = scaled_div(ex1 * d2 - ex2 * d1, det, 4, INT32_MAX);
 	}
 	{
 		unsigned s = na ? fit_shift(ga, 2 * na, 32767) : 0;
 		f->ash = (uint8_t)s;
 		for (k = 0; k < 3; k++) {
 			if (k < na) {
-				int64_t v = (int64_t)v0->a[k] + pl_asr64(ga[2 * k] * dxq + ga[2 * k + 1] * dyq, 8);
+				int64_t v = (int64_t)v0->a[k] + pl_asr64(ga[2 * k] * dxq + ga[2 * k + 1] * dyq, 16);
 				f->av[k] = (int16_t)clamp64(pl_rshr64(v, 16), -32767, 32767);
 				f->aa[k] = (int16_t)(s ? pl_rshr64(ga[2 * k], s) : ga[2 * k]);
 				f->ab[k] = (int16_t)(s ? pl_rshr64(ga[2 * k + 1], s) : ga[2 * k + 1]);
@@ -664,12 +664,9 @@ static int patch_hull_rows(const wk *w, const pl_patch *p, int32_t *y0, int32_t 
 	*clip = 0;
 	for (i = 0; i < 4; i++)
 		for (j = 0; j < 4; j++) {
-			pl_vec3 e;
-			pl_q16 x, y;
-			pl_depth d;
-			if (pl_camera_to_eye(&w->fr->cam, p->b[i][j], &e))
-				return PL_ERR_RANGE;
-			if (pl_camera_project(&w->fr->cam, e, &x, &y, &d)) {
+			pl_vec3 e = fast_eye(&w->fr->cam, p->b[i][j]);
+			pl_q16 y;
+			if (fast_y(&w->fr->cam, e, &y)) {
 				*clip = 1;
 				continue;
 			}
@@ -787,79 +784,101 @@ static void bern_weights(pl_q30 t, int32_t out[8])
 	}
 }
 
-static inline pl_vec3 CP(const pl_patch *p, int dir, int a, int b)
+/* Working space to eye space: the camera rotation with one rounding (|p - eye|
+** < 2^31 and |rot| <= 2^30, so the three products sum below 2^63). Every grid
+** point of every patch goes through this one function, so shared control points
+** give shared eye-space points. */
+static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p)
 {
-	return dir ? p->b[b][a] : p->b[a][b];
+	int64_t d0 = (int64_t)p.x - c->eye.x, d1 = (int64_t)p.y - c->eye.y, d2 = (int64_t)p.z - c->eye.z;
+	pl_vec3 e;
+	e.x = sat32(pl_rshr64(c->rot[0][0] * d0 + c->rot[0][1] * d1 + c->rot[0][2] * d2, 30));
+	e.y = sat32(pl_rshr64(c->rot[1][0] * d0 + c->rot[1][1] * d1 + c->rot[1][2] * d2, 30));
+	e.z = sat32(pl_rshr64(c->rot[2][0] * d0 + c->rot[2][1] * d1 + c->rot[2][2] * d2, 30));
+	return e;
+}
+
+/* Image y of an eye-space point (Q16); 1 when it is not projectable. */
+static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
+{
+	int64_t w = -(int64_t)e.z, v;
+	if (w < c->znear)
+		return 1;
+	v = c->cy - pl_div64_round((int64_t)c->focal * e.y, w, NULL);
+	if (v < -(int64_t)PL_GUARD_PIXELS * PL_Q16_ONE || v > (int64_t)PL_GUARD_PIXELS * PL_Q16_ONE)
+		return 1;
+	*y = (pl_q16)v;
+	return 0;
 }
 
 /* Evaluates grid line k of patch ps (n + 1 points) into out: projected vertices,
 ** or eye-space ones when the patch is clipped. Line k is s = s_k (dir 0; points
-** j = 0..n) or t = t_k (dir 1; points i = 0..n). Positions: round(sum_b w_b
+** j = 0..n) or t = t_k (dir 1; points i = 0..n). Everything is computed in eye
+** space from the patch's eye-space control points. Positions: round(sum_b w_b
 ** round(sum_a w_a P_ab)) along the line, which is one rounding of an exact sum on
-** every patch border. Returns 0, PL_ERR_RANGE, or 1 when a point cannot be
-** projected (the patch must be clipped). */
+** every patch border (where the inner weights are exactly 0 and 1). With
+** positions_only, only the image y of each point is computed (into ys). Returns
+** 0, or 1 when a point cannot be projected (the patch must be clipped). */
 static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positions_only,
                      pl_q16 *ys)
 {
 	pl_frame *fr = w->fr;
-	const pl_patch *p = ps->p;
-	int dir = ps->dir;
+	const pl_camera *cam = &fr->cam;
+	int64_t P[4][4][3];        /* [a across][b along][xyz], eye space */
+	int64_t C[4][3], E[4][3];  /* the line's control points, their derivative across */
 	uint32_t n = w->n, m;
 	const int32_t *wi = w->bw + 8 * k;
-	int64_t C[4][3], E[4][3];
 	int a, b, c;
 	finfo fi;
+	for (a = 0; a < 4; a++)
+		for (b = 0; b < 4; b++) {
+			pl_vec3 q = fast_eye(cam, ps->dir ? ps->p->b[b][a] : ps->p->b[a][b]);
+			P[a][b][0] = q.x;
+			P[a][b][1] = q.y;
+			P[a][b][2] = q.z;
+		}
+	for (b = 0; b < 4; b++)
+		for (c = 0; c < 3; c++) {
+			C[b][c] = pl_rshr64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
+			                    wi[3] * P[3][b][c], 30);
+			if (!positions_only)
+				E[b][c] = pl_rshr64(wi[4] * P[0][b][c] + wi[5] * P[1][b][c] + wi[6] * P[2][b][c] +
+				                    wi[7] * P[3][b][c], 30);
+		}
+	if (positions_only) {
+		for (m = 0; m <= n; m++) {
+			const int32_t *wm = w->bw + 8 * m;
+			pl_vec3 e;
+			e.x = 0;
+			e.y = sat32(pl_rshr64(wm[0] * C[0][1] + wm[1] * C[1][1] + wm[2] * C[2][1] + wm[3] * C[3][1], 30));
+			e.z = sat32(pl_rshr64(wm[0] * C[0][2] + wm[1] * C[1][2] + wm[2] * C[2][2] + wm[3] * C[3][2], 30));
+			if (fast_y(cam, e, &ys[m]))
+				return 1;
+		}
+		return 0;
+	}
 	memset(&fi, 0, sizeof fi);
 	fi.mode = fr->shade_patch;
 	fi.mat = ps->mat;
-	fi.patch = p;
-	/* the line's four control points (and their derivative across the line) */
-	for (b = 0; b < 4; b++) {
-		for (c = 0; c < 3; c++) {
-			int64_t sv = 0, sd = 0;
-			for (a = 0; a < 4; a++) {
-				pl_vec3 q = CP(p, dir, a, b);
-				int32_t qc = c == 0 ? q.x : c == 1 ? q.y : q.z;
-				sv += (int64_t)wi[a] * qc;
-				sd += (int64_t)wi[4 + a] * qc;
-			}
-			C[b][c] = pl_rshr64(sv, 30);
-			E[b][c] = pl_rshr64(sd, 30);
-		}
-	}
+	fi.patch = ps->p;
 	for (m = 0; m <= n; m++) {
 		const int32_t *wm = w->bw + 8 * m;
-		int64_t pos[3], da[3], db[3];
-		pl_vec3 pw, e;
+		int64_t da[3], db[3];
+		pl_vec3 e;
 		pl_nvec3 nrm;
 		pl_q30 st[2];
+		int32_t pos[3];
 		for (c = 0; c < 3; c++) {
-			int64_t sv = 0, s1 = 0, s2 = 0;
-			for (b = 0; b < 4; b++) {
-				sv += (int64_t)wm[b] * C[b][c];
-				s1 += (int64_t)wm[b] * E[b][c];      /* across the line */
-				s2 += (int64_t)wm[4 + b] * C[b][c];  /* along the line */
-			}
-			pos[c] = pl_rshr64(sv, 30);
-			da[c] = pl_rshr64(s1, 14);
-			db[c] = pl_rshr64(s2, 14);
+			pos[c] = sat32(pl_rshr64(wm[0] * C[0][c] + wm[1] * C[1][c] + wm[2] * C[2][c] + wm[3] * C[3][c], 30));
+			da[c] = pl_rshr64(wm[0] * E[0][c] + wm[1] * E[1][c] + wm[2] * E[2][c] + wm[3] * E[3][c], 14);
+			db[c] = pl_rshr64(wm[4] * C[0][c] + wm[5] * C[1][c] + wm[6] * C[2][c] + wm[7] * C[3][c], 14);
 		}
-		pw = pl_vec3_make(sat32(pos[0]), sat32(pos[1]), sat32(pos[2]));
-		if (pl_camera_to_eye(&fr->cam, pw, &e))
-			return PL_ERR_RANGE;
-		if (positions_only) {
-			pl_q16 x, y;
-			pl_depth d;
-			if (pl_camera_project(&fr->cam, e, &x, &y, &d))
-				return 1;
-			ys[m] = y;
-			continue;
-		}
-		st[0] = pl_dice_param(dir ? m : k, n);
-		st[1] = pl_dice_param(dir ? k : m, n);
+		e = pl_vec3_make(pos[0], pos[1], pos[2]);
+		st[0] = pl_dice_param(ps->dir ? m : k, n);
+		st[1] = pl_dice_param(ps->dir ? k : m, n);
 		{
 			/* normal = dQ/ds x dQ/dt; dir 0: across = s, along = t */
-			const int64_t *ds = dir ? db : da, *dt = dir ? da : db;
+			const int64_t *ds = ps->dir ? db : da, *dt = ps->dir ? da : db;
 			int64_t cr[3];
 			pl_q30 u[3];
 			int32_t s3[3], t3[3];
@@ -877,9 +896,9 @@ static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positio
 				/* a collapsed edge or corner: the limit normal */
 				pl_vec3 dp;
 				pl_q30 dst[2];
-				pl_dice_point(p, n, dir ? m : k, dir ? k : m, &dp, &nrm, dst);
+				pl_dice_point(ps->p, n, ps->dir ? m : k, ps->dir ? k : m, &dp, &nrm, dst);
+				nrm = pl_camera_dir_to_eye(cam, nrm);
 			}
-			nrm = pl_camera_dir_to_eye(&fr->cam, nrm);
 		}
 		if (ps->clip) {
 			cvert *cv = (cvert *)out + m;
@@ -887,7 +906,7 @@ static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positio
 			vert_attrs(w, &fi, e, nrm, st, cv->a);
 		} else {
 			wvert *v = (wvert *)out + m;
-			if (pl_camera_project(&fr->cam, e, &v->x, &v->y, &v->z))
+			if (pl_camera_project(cam, e, &v->x, &v->y, &v->z))
 				return 1;
 			vert_attrs(w, &fi, e, nrm, st, v->a);
 		}
@@ -1208,12 +1227,16 @@ static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
 		uint32_t o, i;
 		pl_shading mode;
 		const pl_patch *patch = NULL;
-		prim_locate(w, (uint32_t)f->id - 1, &o, &i);
-		if (w->sc->obj[o].mesh) {
-			mode = fr->shade_mesh;
+		if (w->kind >= 0 && w->kind != AT_ST) {
+			mode = (pl_shading)w->mode;
 		} else {
-			mode = fr->shade_patch;
-			patch = &w->sc->obj[o].patches->patch[i];
+			prim_locate(w, (uint32_t)f->id - 1, &o, &i);
+			if (w->sc->obj[o].mesh) {
+				mode = fr->shade_mesh;
+			} else {
+				mode = fr->shade_patch;
+				patch = &w->sc->obj[o].patches->patch[i];
+			}
 		}
 		kind = attr_kind(mode, patch != NULL);
 		if (mode == PL_SHADE_FLAT || kind == AT_RGB) {
@@ -1403,22 +1426,71 @@ static int ael_advance(wk *w, int32_t dy)
 	return 0;
 }
 
-static void ael_sort(wk *w)
+/* Insertion sort by x; returns the number of edges that moved. */
+static uint32_t isort(const wk *w, uint16_t *a, uint32_t n)
 {
-	uint32_t i;
-	for (i = 1; i < w->nael; i++) {
-		uint16_t eh = w->ael[i];
+	uint32_t i, moved = 0;
+	for (i = 1; i < n; i++) {
+		uint16_t eh = a[i];
 		int32_t x = EDGE(w, eh)->x;
 		uint32_t j = i;
-		while (j > 0 && EDGE(w, w->ael[j - 1])->x > x) {
-			w->ael[j] = w->ael[j - 1];
+		while (j > 0 && EDGE(w, a[j - 1])->x > x) {
+			a[j] = a[j - 1];
 			j--;
 		}
 		if (j != i) {
-			w->ael[j] = eh;
-			w->changed++;
+			a[j] = eh;
+			moved++;
 		}
 	}
+	return moved;
+}
+
+/* Shell sort by x (Ciura's gaps) for the edges entering a row, which arrive in
+** cell order, not x order. */
+static void ssort(const wk *w, uint16_t *a, uint32_t n)
+{
+	static const uint16_t gaps[] = { 701, 301, 132, 57, 23, 10, 4, 1 };
+	unsigned g;
+	for (g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
+		uint32_t h = gaps[g], i;
+		for (i = h; i < n; i++) {
+			uint16_t eh = a[i];
+			int32_t x = EDGE(w, eh)->x;
+			uint32_t j = i;
+			while (j >= h && EDGE(w, a[j - h])->x > x) {
+				a[j] = a[j - h];
+				j -= h;
+			}
+			a[j] = eh;
+		}
+	}
+}
+
+/* The AEL sorted again after the x update (coherence: nearly sorted), then the
+** edges that entered this row merged in. */
+static int ael_sort(wk *w)
+{
+	uint32_t i, j, k;
+	int err;
+	w->changed += isort(w, w->ael, w->nael);
+	if (!w->nnew)
+		return 0;
+	ssort(w, w->fresh, w->nnew);
+	if ((err = grow(w, &w->ael_h, &w->ael, &w->cael, w->nael + w->nnew)))
+		return err;
+	i = w->nael;
+	j = w->nnew;
+	k = w->nael + w->nnew;
+	while (j > 0) {
+		if (i > 0 && EDGE(w, w->ael[i - 1])->x > EDGE(w, w->fresh[j - 1])->x)
+			w->ael[--k] = w->ael[--i];
+		else
+			w->ael[--k] = w->fresh[--j];
+	}
+	w->nael += w->nnew;
+	w->nnew = 0;
+	return 0;
 }
 
 /* Walks the AEL: faces on and off at each crossing, spans solved between. */
@@ -1508,6 +1580,19 @@ static int setup(wk *w, pl_frame *fr)
 			return err;
 	}
 	w->obj_first[s->nobj] = total;
+	{
+		/* one shading for every face (the usual case) spares a lookup per span */
+		int meshes = 0, patches = 0;
+		for (k = 0; k < s->nobj; k++) {
+			meshes |= s->obj[k].mesh != NULL;
+			patches |= s->obj[k].patches != NULL;
+		}
+		w->kind = -1;
+		if (meshes != patches) {
+			w->mode = (int)(meshes ? fr->shade_mesh : fr->shade_patch);
+			w->kind = attr_kind((pl_shading)w->mode, patches);
+		}
+	}
 	w->bw = pl_arena_array(fr->arena, ((size_t)w->n + 1) * 8, sizeof *w->bw);
 	if (!w->bw)
 		return PL_ERR_NOMEM;
@@ -1526,9 +1611,9 @@ static int run_pass(wk *w, int pass)
 	int err;
 	pl_yscan_pass(&w->ys, pass);
 	pl_pool_reset(&w->pool);
-	w->ael_h = w->pend_h = w->pres_h = 0;
-	w->ael = w->pend = w->pres = NULL;
-	w->nael = w->cael = w->npend = w->cpend = w->npres = w->cpres = 0;
+	w->ael_h = w->pend_h = w->pres_h = w->new_h = 0;
+	w->ael = w->pend = w->pres = w->fresh = NULL;
+	w->nael = w->cael = w->npend = w->cpend = w->npres = w->cpres = w->nnew = w->cnew = 0;
 	w->patches = 0;
 	w->last_row = -1;
 	for (y = w->ys.first; y < H; y += w->ys.step) {
@@ -1545,9 +1630,8 @@ static int run_pass(wk *w, int pass)
 			if (err)
 				return err;
 		}
-		if ((err = patches_row(w)))
+		if ((err = patches_row(w)) || (err = ael_sort(w)))
 			return err;
-		ael_sort(w);
 		coherent = w->last_row >= 0 && w->changed == 0;
 		pl_line_begin(fr, y);
 		if ((err = walk_row(w, coherent)))

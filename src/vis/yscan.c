@@ -115,6 +115,7 @@ void pl_pool_reset(pl_pool *p)
 	p->units = 0;
 	p->used = 0;
 	p->ncls = 0;
+	memset(p->small, 0, sizeof p->small);
 }
 
 static uint32_t units_of(size_t bytes)
@@ -130,15 +131,25 @@ uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
 	unsigned char *m;
 	if (bytes > (size_t)PL_POOL_MAX_UNITS * PL_POOL_UNIT)
 		return 0;
-	for (c = 0; c < p->ncls; c++)
-		if (p->cls_size[c] == u && p->cls_head[c]) {
+	if (u < PL_POOL_SMALL) {
+		if ((h = p->small[u]) != 0) {
 			uint16_t nx;
-			h = p->cls_head[c];
 			memcpy(&nx, pl_pool_ptr(p, h), sizeof nx);
-			p->cls_head[c] = nx;
+			p->small[u] = nx;
 			p->used += u;
 			return h;
 		}
+	} else {
+		for (c = 0; c < p->ncls; c++)
+			if (p->cls_size[c] == u && p->cls_head[c]) {
+				uint16_t nx;
+				h = p->cls_head[c];
+				memcpy(&nx, pl_pool_ptr(p, h), sizeof nx);
+				p->cls_head[c] = nx;
+				p->used += u;
+				return h;
+			}
+	}
 	if (p->units + u > PL_POOL_MAX_UNITS)
 		return 0;
 	/* PL_ARENA_ALIGN divides PL_POOL_UNIT (both powers of two, align <= 16) or is
@@ -167,6 +178,12 @@ void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes)
 	if (!h)
 		return;
 	p->used -= u;
+	if (u < PL_POOL_SMALL) {
+		nx = p->small[u];
+		memcpy(pl_pool_ptr(p, h), &nx, sizeof nx);
+		p->small[u] = (uint16_t)h;
+		return;
+	}
 	for (c = 0; c < p->ncls; c++)
 		if (p->cls_size[c] == u)
 			break;
