@@ -10,6 +10,9 @@
 **   FW_ORDERS    1 = raster, 2 = interlaced (top field first), 3 = both
 **   FW_HOLD      after the frames, say "fw: frame sent" and wait (the OLED
 **                image: the host takes a screendump, then quits QEMU)
+**   FW_ARENA_BOUND  size the arena by pl_render_arena_bytes() (FW_ARENA_BYTES,
+**                any view) instead of the peak the host measured for this very
+**                frame (FW_ARENA_PEAK, the default: the scene and view are fixed)
 ** Reports go to the semihosting console as "fw: key=value ..." lines.
 */
 #include "fw.h"
@@ -43,12 +46,15 @@
 #ifdef FW_PATTERN
 #define FW_METHOD_PTR ((const pl_method *)0)
 #define FW_METHOD_NAME "pattern"
-/* the pattern needs one line; FW_ARENA_BYTES (from scene2c) may be 0 */
-#define FW_ARENA_SIZE (FW_ARENA_BYTES > FW_WIDTH * 4 ? FW_ARENA_BYTES : FW_WIDTH * 4)
+#define FW_ARENA_SIZE (FW_WIDTH * 4)      /* the pattern needs one line */
 #else
 #define FW_METHOD_PTR (&FW_XCAT(pl_method_, FW_METHOD))
 #define FW_METHOD_NAME FW_XSTR(FW_METHOD)
-#define FW_ARENA_SIZE FW_ARENA_BYTES
+#ifdef FW_ARENA_BOUND
+#define FW_ARENA_SIZE FW_ARENA_BYTES      /* pl_render_arena_bytes(): any view */
+#else
+#define FW_ARENA_SIZE FW_ARENA_PEAK       /* what this frame held on the host */
+#endif
 #endif
 
 /* The one static arena: everything the render needs beyond its stack. */

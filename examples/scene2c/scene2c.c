@@ -12,7 +12,12 @@
 ** --size and --algo, the arena pl_render() needs for that size, method, pixel
 ** format, emission order and dice (pl_render_arena_bytes(), an upper bound, with
 ** the default view pl_view_fit() and default options); 0 without --algo. An image
-** declares its static arena with it at compile time.
+** declares its static arena with it at compile time. NAME_ARENA_PEAK is what a
+** render of that frame on this host actually held at most (stats.arena_peak, the
+** larger of raster and interlaced order): the bound can be far above it for
+** methods whose working set depends on the view; an image that sizes its arena
+** by the peak renders exactly this scene, view and settings (a different one may
+** fail with PL_ERR_NOMEM). A 32-bit target needs no more than a 64-bit host.
 */
 #include <ctype.h>
 #include <stdarg.h>
@@ -163,7 +168,7 @@ static void emit_scene(FILE *f, const char *nm, const char *src, const pl_scene 
 }
 
 static void emit_header(FILE *f, const char *nm, const char *src, const pl_scene *s,
-                        unsigned long arena, const char *how)
+                        unsigned long arena, unsigned long peak, const char *how)
 {
 	char up[64];
 	size_t i;
@@ -177,8 +182,10 @@ static void emit_header(FILE *f, const char *nm, const char *src, const pl_scene
 	        up, (long)s->lo.y, up, (long)s->lo.z);
 	fprintf(f, "#define %s_HI_X (%ld)\n#define %s_HI_Y (%ld)\n#define %s_HI_Z (%ld)\n\n", up, (long)s->hi.x,
 	        up, (long)s->hi.y, up, (long)s->hi.z);
-	fprintf(f, "/* Arena bytes pl_render() needs: %s. */\n#define %s_ARENA_BYTES %luu\n\n#endif\n",
-	        how, up, arena);
+	fprintf(f, "/* Arena bytes pl_render() needs (%s):\n"
+	           "** the bound of pl_render_arena_bytes() and the peak a render held. */\n"
+	           "#define %s_ARENA_BYTES %luu\n#define %s_ARENA_PEAK %luu\n\n#endif\n",
+	        how, up, arena, up, peak);
 }
 
 static const char *argv_dice(long d)
@@ -205,15 +212,26 @@ static int no_line(void *ctx, int32_t y, const uint8_t *px, size_t nbytes)
 	return PL_ERR_UNSUPPORTED;
 }
 
+/* Takes a line and drops it (the measuring render). */
+static int null_line(void *ctx, int32_t y, const uint8_t *px, size_t nbytes)
+{
+	(void)ctx; (void)y; (void)px; (void)nbytes;
+	return 0;
+}
+
 /* Fills *bytes with what pl_render_arena_bytes() says for the default view and
-** options of this size, method, format, order and dice. */
+** options of this size, method, format, order and dice, and *peak (if not NULL)
+** with the most arena a render in raster and in interlaced order held. */
 static int arena_bytes(const pl_scene *s, const char *algo, long w, long h, pl_format fmt,
-                       pl_order order, long dice, size_t *bytes)
+                       pl_order order, long dice, size_t *bytes, size_t *peak)
 {
 	pl_view v;
 	pl_render_opts o;
 	pl_port port;
 	static const pl_port_ops no_ops = { 0, no_line, 0, 0, 0 };
+	static const pl_port_ops count_ops = { 0, null_line, 0, 0, 0 };
+	unsigned char *buf;
+	int k, err;
 
 	pl_render_opts_default(&o);
 	o.method = pl_method_find(algo);
@@ -226,7 +244,22 @@ static int arena_bytes(const pl_scene *s, const char *algo, long w, long h, pl_f
 	port.format = fmt;
 	port.order = order;
 	port.line_buffers = 1;
-	return pl_render_arena_bytes(s, &v, &o, &port, bytes);
+	err = pl_render_arena_bytes(s, &v, &o, &port, bytes);
+	if (err || !peak) return err;
+	*peak = 0;
+	buf = malloc(*bytes ? *bytes : 1);
+	if (!buf) return PL_ERR_NOMEM;
+	for (k = 0; k < 2 && !err; k++) {
+		pl_arena a;
+		pl_stats st;
+		port.ops = &count_ops;
+		port.order = k ? PL_ORDER_INTERLACED : PL_ORDER_RASTER;
+		pl_arena_init(&a, buf, *bytes);
+		err = pl_render(s, &v, &o, &port, &a, &st);
+		if (!err && st.arena_peak > *peak) *peak = st.arena_peak;
+	}
+	free(buf);
+	return err;
 }
 
 int main(int argc, char **argv)
@@ -235,8 +268,8 @@ int main(int argc, char **argv)
 	const char *paths[64];
 	unsigned npaths = 0;
 	long w = 0, h = 0, dice = 0;
-	size_t arena = 0;
-	char how[200] = "not computed (no --algo)";
+	size_t arena = 0, peak = 0;
+	char how[200] = "not computed: no --algo";
 	pl_format fmt = PL_FMT_RGB565;
 	pl_order order = PL_ORDER_RASTER;
 	pl_file_scene fs;
@@ -271,8 +304,8 @@ int main(int argc, char **argv)
 	err = pl_file_load(&fs, paths, npaths, &msg);
 	if (err) die("%s", msg.text);
 	if (algo) {
-		err = arena_bytes(&fs.scene, algo, w, h, fmt, order, dice, &arena);
-		if (err) die("pl_render_arena_bytes failed: %s", pl_err_str(err));
+		err = arena_bytes(&fs.scene, algo, w, h, fmt, order, dice, &arena, &peak);
+		if (err) die("sizing the arena failed: %s", pl_err_str(err));
 		snprintf(how, sizeof how, "--algo %s --size %ldx%ld --format %s --order %s --dice %s",
 		         algo, w, h, pl_format_name(fmt), order == PL_ORDER_RASTER ? "raster" : "interlaced",
 		         dice > 0 ? argv_dice(dice) : "default");
@@ -285,7 +318,7 @@ int main(int argc, char **argv)
 	if (hdr) {
 		f = fopen(hdr, "w");
 		if (!f) die("cannot write %s", hdr);
-		emit_header(f, name, paths[0], &fs.scene, (unsigned long)arena, how);
+		emit_header(f, name, paths[0], &fs.scene, (unsigned long)arena, (unsigned long)peak, how);
 		if (fclose(f) != 0) die("error writing %s", hdr);
 	}
 	pl_file_scene_free(&fs);

@@ -28,6 +28,9 @@ BUILD=${BUILD:-build}
 FW_DIR=${FW_DIR:-$BUILD/firmware}
 FW_PATTERN=${FW_PATTERN:-0}
 FW_TIMEOUT=${FW_TIMEOUT:-300}
+# The static arena: "peak" = what the host's render of this very frame held
+# (scene2c's NAME_ARENA_PEAK), "bound" = pl_render_arena_bytes() (any view).
+FW_ARENA=${FW_ARENA:-peak}
 CROSS_M3=${CROSS_M3:-arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections}
 CROSS_M4=${CROSS_M4:-arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections}
 CROSS_RV=${CROSS_RV:-riscv64-unknown-elf-gcc -march=rv32imac -mabi=ilp32 -Os -ffreestanding -ffunction-sections -fdata-sections -misa-spec=2.2 -Iexamples/firmware/libc}
@@ -98,6 +101,7 @@ build_image() {
 		extra=
 	fi
 	fmtc=PL_FMT_$(echo "$ifmt" | tr a-z A-Z)
+	[ "$FW_ARENA" = bound ] && mdef="$mdef -DFW_ARENA_BOUND"
 	defs="$mdef -DFW_TAG=\"$tag\" -DFW_WIDTH=$iw -DFW_HEIGHT=$ih -DFW_FORMAT=$fmtc -DFW_ORDERS=$orders $*"
 	objs=
 	for s in main.c frame.c port.c semihost.c crt.c $extra $board; do
@@ -196,7 +200,8 @@ for method in $METHODS; do
 			peak=$(sed -n 's/.*stack_peak=\([0-9]*\).*/\1/p' "$dir/run/fw.log")
 			ctext=$(core_text "$dir/fw.map" "$(case $target in m3) echo "$BUILD/cross-m3/libpatchline.a";; m4) echo "$BUILD/cross-arm/libpatchline.a";; rv32) echo "$BUILD/cross-fwrv32/libpatchline.a";; esac)")
 			ram=$((data + bss + ${peak:-0}))
-			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss stack_peak=${peak:-?})"
+			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
+			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
 			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext" >> "$SUMMARY"
 		fi
 		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
