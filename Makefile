@@ -190,7 +190,7 @@ FBDEMO      := $(BUILD)/bin/fbdemo
 FBDEMO_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/fbdemo/*.c)))
 VM_DIR      := $(BUILD)/vm
 VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c tests/vm/gudctl.c)
-VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c $(sort $(wildcard tests/vm/t_*.c)))
+VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c tests/vm/spimodel.c $(sort $(wildcard tests/vm/t_*.c)))
 VM_BINS     := $(VM_DIR)/bin/plvm $(VM_DIR)/bin/vmhost \
                $(if $(wildcard tests/vm/plvm_usb.c),$(VM_DIR)/bin/plvm-usb) \
                $(if $(wildcard tests/vm/gudev.c),$(VM_DIR)/bin/gudev)
@@ -219,7 +219,10 @@ $(FBDEMO): $(FBDEMO_OBJ) $(PORTSLIB) $(FILELIB) $(LIB)
 # Host tests of the ports link the port library too.
 $(BUILD)/tests/test_ports_%: $(BUILD)/obj/tests/test_ports_%.o $(TCOM_OBJ) $(PORTSLIB) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(SAN) $^ $(HOST_LIBS) $(PORTS_LIBS) -o $@
+	$(CC) $(SAN) $(filter %.o,$^) $(filter %.a,$^) $(HOST_LIBS) $(PORTS_LIBS) -o $@
+
+# The SPI test feeds the controller model the VM test uses too.
+$(BUILD)/tests/test_ports_spi: $(BUILD)/obj/tests/vm/spimodel.o $(BUILD)/obj/tests/vm/frames.o
 
 # Guest programs: static, except the libusb one (libusb-1.0.a needs libudev.a,
 # which Debian does not ship); initramfs.sh copies its libraries.

@@ -23,6 +23,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -61,6 +62,9 @@ static struct {
 	/* bulk hand-off */
 	int armed;
 	uint32_t bx, by, bw, bh, blen, bcomp, bclen;
+	int bfmt;                      /* the format the armed request was checked against */
+	int reading;                   /* the bulk thread is inside read() */
+	pthread_t bulk;
 	int quit;
 } D;
 
@@ -275,7 +279,12 @@ static void handle_setup(const struct usb_ctrlrequest *s)
 			break;
 		}
 		D.bx = x; D.by = y; D.bw = w; D.bh = h; D.blen = len; D.bcomp = comp; D.bclen = comp ? clen : len;
+		D.bfmt = D.fmt;
 		D.armed = 1;
+		/* A host that sends a new SET_BUFFER has given up on the transfer the bulk
+		** thread may still be reading: interrupt that read. */
+		if (D.reading)
+			pthread_kill(D.bulk, SIGUSR1);
 		pthread_cond_broadcast(&D.cv);
 		break;
 	}
@@ -335,7 +344,7 @@ static void *bulk_main(void *arg)
 	for (;;) {
 		uint32_t x, y, w, h, len, comp, clen, got = 0, r;
 		const uint8_t *src;
-		int ok = 1;
+		int ok = 1, fmt;
 		pthread_mutex_lock(&D.mu);
 		while (!(D.armed && D.enabled && !D.hang) && !D.quit)
 			pthread_cond_wait(&D.cv, &D.mu);
@@ -344,7 +353,9 @@ static void *bulk_main(void *arg)
 			break;
 		}
 		x = D.bx; y = D.by; w = D.bw; h = D.bh; len = D.blen; comp = D.bcomp; clen = D.bclen;
+		fmt = D.bfmt;
 		D.armed = 0;
+		D.reading = 1;
 		pthread_mutex_unlock(&D.mu);
 		if (cap < len) {
 			free(raw); free(dec);
@@ -356,6 +367,13 @@ static void *bulk_main(void *arg)
 		** the packet size, so a longer read would swallow the next transfer. */
 		while (got < clen) {
 			ssize_t k = read(ep1, raw + got, clen - got > 65536 ? 65536 : clen - got);
+			if (k < 0 && errno == EINTR) {
+				pthread_mutex_lock(&D.mu);
+				k = D.armed;
+				pthread_mutex_unlock(&D.mu);
+				if (k) { fprintf(stderr, "gudev: transfer abandoned by the host\n"); ok = 0; break; }
+				continue;
+			}
 			if (k <= 0) { fprintf(stderr, "gudev: bulk read: %s\n", k < 0 ? strerror(errno) : "EOF"); ok = 0; break; }
 			got += (uint32_t)k;
 		}
@@ -366,6 +384,11 @@ static void *bulk_main(void *arg)
 			src = dec;
 		}
 		pthread_mutex_lock(&D.mu);
+		D.reading = 0;
+		if (ok && D.fb && fmt != D.fmt) {
+			fprintf(stderr, "gudev: format changed under a transfer: dropped\n");
+			ok = 0;
+		}
 		if (ok && D.fb) {
 			size_t rp = fmt_pitch(D.fmt, w), off = fmt_pitch(D.fmt, x);
 			if (D.fmt == GUDP_FMT_R1) off = x / 8;
@@ -481,6 +504,8 @@ static void *ctl_main(void *arg)
 	return NULL;
 }
 
+static void on_usr1(int sig) { (void)sig; }
+
 /* ---- descriptors and main ------------------------------------------------------------------- */
 
 static int write_descriptors(void)
@@ -580,8 +605,17 @@ int main(int argc, char **argv)
 		fprintf(stderr, "gudev: control socket %s: %s\n", argv[2], strerror(errno));
 		return 1;
 	}
+	{
+		struct sigaction sa;
+		memset(&sa, 0, sizeof sa);
+		sa.sa_handler = on_usr1;          /* no SA_RESTART: it interrupts read() */
+		sigemptyset(&sa.sa_mask);
+		sigaction(SIGUSR1, &sa, NULL);
+		signal(SIGPIPE, SIG_IGN);
+	}
 	pthread_create(&t0, NULL, ep0_main, NULL);
 	pthread_create(&t1, NULL, bulk_main, NULL);
+	D.bulk = t1;
 	pthread_create(&t2, NULL, ctl_main, &ls);
 	fprintf(stderr, "gudev: ready, %ux%u\n", D.w, D.h);
 	pthread_join(t2, NULL);

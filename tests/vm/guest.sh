@@ -98,10 +98,17 @@ main)
 	# ... then the project's libusb host on the same device (it detaches the kernel driver).
 	plvm-usb usb gud-host /tmp/gudev.sock
 	[ $? -gt 1 ] && plvm say "RESULT usb FAIL plvm-usb crashed"
+	sleep 1    # the re-attached kernel driver flushes its first frame: let it finish
 	rmmod gud
 	plvm-usb usb gud-host2 /tmp/gudev.sock
 	[ $? -gt 1 ] && plvm say "RESULT usb FAIL plvm-usb crashed"
 	cat /tmp/gudev.log
+
+	t "gpio (gpio-mockup) and spi (controller model on real lines)"
+	load gpio_mockup gpio_mockup_ranges=-1,8 gpio_mockup_named_lines=1 || plvm say "RESULT gpio FAIL insmod gpio-mockup"
+	chip=$(ls /sys/kernel/debug/gpio-mockup/ 2>/dev/null | head -1)
+	run gpio gpio ${chip:-gpiochip0}
+	run spi spi ${chip:-gpiochip0}
 	;;
 fb16)
 	unbind_fbcon

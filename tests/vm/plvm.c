@@ -17,6 +17,8 @@ static const struct { const char *name; int (*fn)(int, char **); } cmds[] = {
 	{ "fbdev-vfb", plvm_fbdev_vfb },
 	{ "v4l2", plvm_v4l2 },
 	{ "gud-kernel", plvm_gud_kernel },
+	{ "gpio", plvm_gpio },
+	{ "spi", plvm_spi },
 };
 
 int main(int argc, char **argv)

@@ -7,5 +7,7 @@ int plvm_fbdev_screen(int argc, char **argv);
 int plvm_fbdev_vfb(int argc, char **argv);
 int plvm_v4l2(int argc, char **argv);
 int plvm_gud_kernel(int argc, char **argv);
+int plvm_gpio(int argc, char **argv);
+int plvm_spi(int argc, char **argv);
 
 #endif
