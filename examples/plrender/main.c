@@ -65,7 +65,7 @@ static int load_scene(const plr_opts *o, pl_file_scene *fs)
 	}
 	/* the default material: every patch, and faces without usemtl */
 	pl_file_material(&fs->mat[0], o->material[0], o->material[1], o->material[2],
-	                 o->material[3], o->material[4], 0);
+	                 o->material[3], o->material[4], o->material[5]);
 	return 0;
 }
 

@@ -229,12 +229,15 @@ static int opt_ambient(plr_opts *o, const char *opt, const char *a)
 static int opt_material(plr_opts *o, const char *opt, const char *a)
 {
 	double *m = o->material;
-	int i;
-	if (parse_list(opt, a, m, 5, "R,G,B,KS,N"))
+	int i, commas = 0;
+	for (i = 0; a[i]; i++)
+		commas += a[i] == ',';
+	m[5] = 0;
+	if (parse_list(opt, a, m, commas == 5 ? 6 : 5, "R,G,B,KS,N[,T]"))
 		return -1;
-	for (i = 0; i < 4; i++)
-		if (m[i] < 0 || m[i] > 1) {
-			plr_error("%s: R, G, B and KS must be in [0, 1] ('%s')", opt, a);
+	for (i = 0; i < 6; i++)
+		if (i != 4 && (m[i] < 0 || m[i] > 1)) {
+			plr_error("%s: R, G, B, KS and T must be in [0, 1] ('%s')", opt, a);
 			return -1;
 		}
 	if (m[4] < 1 || m[4] > 1024) {
@@ -381,7 +384,7 @@ static const plr_option options[] = {
 	{ "--light", NULL, "X,Y,Z", "direction towards a light, repeatable (default 1,-2,2)", opt_light },
 	{ "--point-light", NULL, "X,Y,Z", "a point light's position, repeatable", opt_point_light },
 	{ "--ambient", NULL, "K", "ambient illumination in [0, 1] (default 0.2)", opt_ambient },
-	{ "--material", NULL, "R,G,B,KS,N", "default material (0.8,0.8,0.8,0.3,20; OBJ materials win)", opt_material },
+	{ "--material", NULL, "R,G,B,KS,N[,T]", "default material, T its transmission (0.8,0.8,0.8,0.3,20,0; OBJ materials win)", opt_material },
 	{ "--algo", NULL, "NAME", "visible-surface method (default: the best for the scene)", opt_algo },
 	{ "--dice", NULL, "N", "patches diced N x N for polygon methods (default 8)", opt_dice },
 	{ "--shade", NULL, "MODE", "flat|gouraud|phong|exact (default exact for patches, gouraud for polygons)", opt_shade },

@@ -30,7 +30,7 @@ typedef struct plr_opts {
 	int light_kind[PL_MAX_LIGHTS];/* PL_LIGHT_DIR or PL_LIGHT_POINT */
 	double light[PL_MAX_LIGHTS][3];
 	double ambient;               /* --ambient */
-	double material[5];           /* --material R,G,B,KS,N */
+	double material[6];           /* --material R,G,B,KS,N[,T] (T: transmission) */
 	const pl_method *method;      /* --algo, NULL: pl_method_for_scene() */
 	uint32_t dice;                /* --dice */
 	pl_shading shading;           /* --shade */

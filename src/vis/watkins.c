@@ -134,6 +134,9 @@ typedef struct wk {
 	uint16_t *ael, *pend, *pres, *fresh;
 	uint32_t nael, cael, npend, cpend, npres, cpres, nnew, cnew;
 	int kind;                   /* attribute kind of every face, or -1 (mixed) */
+	int transp;                 /* some material transmits light */
+	uint32_t ord_h, cord;       /* the present faces in depth order (transparency) */
+	uint16_t *ord;
 	int mode;                   /* and its shading mode */
 	uint32_t patches;           /* active patch list */
 	int32_t row;                /* row being built */
@@ -1205,7 +1208,7 @@ static inline int in_front(const wface *f, const wface *g, int32_t x, int32_t y)
 }
 
 /* Emits pixels [x0, x1) of the current row from face fh. */
-static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
+static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode)
 {
 	pl_frame *fr = w->fr;
 	const wface *f = FACE(w, fh);
@@ -1247,7 +1250,7 @@ static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
 				sp.rgb[k] = mode == PL_SHADE_FLAT ? f->av[k] * 65536 : sat32(v);
 				sp.drgb[k] = mode == PL_SHADE_FLAT ? 0 : sat32((int64_t)f->aa[k] * sa);
 			}
-			pl_line_put(fr, &sp, PL_PUT_DIRECT);
+			pl_line_put(fr, &sp, pmode);
 		} else if (kind == AT_NRM) {
 			sp.interp |= PL_SPAN_NRM;
 			for (k = 0; k < 3; k++) {
@@ -1256,7 +1259,7 @@ static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
 				sp.n[k] = sat32(v);
 				sp.dn[k] = sat32((int64_t)f->aa[k] * sa);
 			}
-			pl_line_put(fr, &sp, PL_PUT_DIRECT);
+			pl_line_put(fr, &sp, pmode);
 		} else {
 			/* exact: the patch's own normal at each pixel's (s, t) */
 			int32_t x;
@@ -1280,10 +1283,15 @@ static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
 				sp.n[2] = nn.z;
 				sp.st[0] = st[0];
 				sp.st[1] = st[1];
-				pl_line_put(fr, &sp, PL_PUT_DIRECT);
+				pl_line_put(fr, &sp, pmode);
 			}
 		}
 	}
+}
+
+static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
+{
+	emit_mode(w, fh, x0, x1, PL_PUT_DIRECT);
 }
 
 /* Emission with merging of touching pieces of one face. */
@@ -1318,6 +1326,72 @@ static int32_t cross_px(const wface *f, const wface *g, int32_t x0, int32_t y)
 	if (k < 1)
 		k = 1;
 	return (int32_t)clamp64(x0 + k, x0 + 1, INT32_MAX);
+}
+
+static inline int face_opaque(const wk *w, const wface *f)
+{
+	return w->sc->mat[f->mat].transmit <= 0;
+}
+
+/* Transparency (Coviak 1981, 4.2: "points must be written ... from back to
+** front"): the faces present are put in depth order at x0 by binary insertion
+** (Watkins' logarithmic sort); the order holds until the first pixel where two
+** neighbours in it cross (the first change of any order is between neighbours),
+** so the span is cut there. The nearest opaque face is written DIRECT, the
+** transparent faces in front of it OVER it from back to front; faces behind it
+** are hidden. */
+static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
+{
+	uint32_t np = w->npres, i, n;
+	int32_t y = w->row;
+	int err;
+	if ((err = grow(w, &w->ord_h, &w->ord, &w->cord, np)))
+		return err;
+	if (pe->fh) {
+		emit(w, pe->fh, pe->x0, pe->x1);
+		pe->fh = 0;
+	}
+	while (x0 < x1) {
+		int32_t end = x1;
+		uint32_t op;
+		n = 0;
+		for (i = 0; i < np; i++) {
+			/* binary search for the place of pres[i] among ord[0..n) */
+			const wface *f = FACE(w, w->pres[i]);
+			uint32_t lo = 0, hi = n;
+			while (lo < hi) {
+				uint32_t mid = (lo + hi) / 2;
+				if (in_front(FACE(w, w->ord[mid]), f, x0, y))
+					lo = mid + 1;
+				else
+					hi = mid;
+			}
+			{
+				uint32_t j;
+				for (j = n; j > lo; j--)
+					w->ord[j] = w->ord[j - 1];
+			}
+			w->ord[lo] = w->pres[i];
+			n++;
+		}
+		for (op = 0; op < n && !face_opaque(w, FACE(w, w->ord[op])); op++)
+			;
+		/* pairs down to the nearest opaque face (and the one behind it) */
+		for (i = 0; i + 1 < n && i <= op; i++) {
+			const wface *a = FACE(w, w->ord[i]), *b = FACE(w, w->ord[i + 1]);
+			if (in_front(b, a, x1 - 1, y)) {
+				int32_t c = cross_px(b, a, x0, y);
+				if (c < end)
+					end = c;
+			}
+		}
+		if (op < n)
+			emit_mode(w, w->ord[op], x0, end, PL_PUT_DIRECT);
+		for (i = op < n ? op : n; i > 0; i--)
+			emit_mode(w, w->ord[i - 1], x0, end, PL_PUT_OVER);
+		x0 = end;
+	}
+	return 0;
 }
 
 /* Resolves pixels [x0, x1) with the faces present; cand is a face to try first
@@ -1380,6 +1454,15 @@ static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_
 		x0 = end;
 	}
 	return whole ? first : 0;
+}
+
+static int all_opaque(const wk *w)
+{
+	uint32_t i;
+	for (i = 0; i < w->npres; i++)
+		if (!face_opaque(w, FACE(w, w->pres[i])))
+			return 0;
+	return 1;
 }
 
 static int present_add(wk *w, uint32_t fh)
@@ -1516,7 +1599,14 @@ static int walk_row(wk *w, int coherent)
 				int kept;
 				uint32_t cand = coherent ? pe_->aux : 0;
 				uint32_t win;
-				win = solve_span(w, &pe, prev, p, cand, &kept);
+				if (w->transp && !all_opaque(w)) {
+					if ((err = solve_span_transp(w, &pe, prev, p)))
+						return err;
+					win = 0;
+					kept = 0;
+				} else {
+					win = solve_span(w, &pe, prev, p, cand, &kept);
+				}
 				if (w->npres > 1 && !kept)
 					all_kept = 0;
 				pe_->aux = (uint16_t)win;
@@ -1580,6 +1670,9 @@ static int setup(wk *w, pl_frame *fr)
 			return err;
 	}
 	w->obj_first[s->nobj] = total;
+	for (k = 0; k < s->nmat; k++)
+		if (s->mat[k].transmit > 0)
+			w->transp = 1;
 	{
 		/* one shading for every face (the usual case) spares a lookup per span */
 		int meshes = 0, patches = 0;
@@ -1611,6 +1704,8 @@ static int run_pass(wk *w, int pass)
 	int err;
 	pl_yscan_pass(&w->ys, pass);
 	pl_pool_reset(&w->pool);
+	w->ord_h = w->cord = 0;
+	w->ord = NULL;
 	w->ael_h = w->pend_h = w->pres_h = w->new_h = 0;
 	w->ael = w->pend = w->pres = w->fresh = NULL;
 	w->nael = w->cael = w->npend = w->cpend = w->npres = w->cpres = w->nnew = w->cnew = 0;
