@@ -15,6 +15,7 @@ int fw_frame_render(const pl_scene *scene, const fw_frame_cfg *cfg, const pl_por
 	pl_render_opts_default(&o);
 	o.method = cfg->method;
 	if (cfg->dice) o.dice = cfg->dice;
+	o.shading = cfg->shading;
 	pl_arena_init(&a, arena, arena_bytes);
 	return pl_render(scene, &v, &o, port, &a, stats);
 #endif

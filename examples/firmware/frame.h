@@ -12,6 +12,7 @@ typedef struct fw_frame_cfg {
 	pl_format format;
 	pl_order order;
 	uint32_t dice;             /* 0: the library's default */
+	pl_shading shading;        /* PL_SHADE_DEFAULT: the library's default */
 } fw_frame_cfg;
 
 /* Renders `scene` with cfg through `port`, working memory arena[0..arena_bytes).

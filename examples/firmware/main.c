@@ -6,7 +6,8 @@
 **   FW_TAG       image name, prefix of the frame files ("m3-zbuffer")
 **   FW_METHOD    the method object's suffix (zbuffer -> pl_method_zbuffer);
 **                only that method is linked
-**   FW_WIDTH, FW_HEIGHT, FW_FORMAT (a pl_format constant), FW_DICE
+**   FW_WIDTH, FW_HEIGHT, FW_FORMAT (a pl_format constant), FW_DICE,
+**   FW_SHADING (a pl_shading constant)
 **   FW_ORDERS    1 = raster, 2 = interlaced (top field first), 3 = both
 **   FW_HOLD      after the frames, say "fw: frame sent" and wait (the OLED
 **                image: the host takes a screendump, then quits QEMU)
@@ -33,6 +34,9 @@
 #endif
 #ifndef FW_DICE
 #define FW_DICE 0
+#endif
+#ifndef FW_SHADING
+#define FW_SHADING PL_SHADE_DEFAULT
 #endif
 #ifndef FW_ORDERS
 #define FW_ORDERS 3
@@ -75,6 +79,7 @@ static int one_frame(pl_order order, const char *tag)
 	cfg.format = FW_FORMAT;
 	cfg.order = order;
 	cfg.dice = FW_DICE;
+	cfg.shading = FW_SHADING;
 	fw_port_make(&port, &st, FW_FORMAT, order, tag);
 
 	fw_mark(1);

@@ -25,8 +25,17 @@
 static void usage(void)
 {
 	fprintf(stderr, "usage: fwref [--list] --method M --size WxH --format F "
-	                "[--order raster|interlaced] [--dice N] [-o OUT.raw] [--oled-ppm OUT.ppm]\n");
+	                "[--order raster|interlaced] [--dice N] [--shading S] [-o OUT.raw] [--oled-ppm OUT.ppm]\n");
 	exit(2);
+}
+
+static int parse_shading(const char *s, pl_shading *out)
+{
+	static const char *const names[] = { "default", "flat", "gouraud", "phong", "exact" };
+	int k;
+	for (k = 0; k < 5; k++)
+		if (!strcmp(s, names[k])) { *out = (pl_shading)k; return 0; }
+	return -1;
 }
 
 static int write_file(const char *path, const void *p, size_t n)
@@ -87,6 +96,7 @@ static int render(const fw_frame_cfg *cfg, uint8_t **fb_out, size_t *fb_bytes, p
 		pl_render_opts_default(&o);
 		o.method = cfg->method;
 		if (cfg->dice) o.dice = cfg->dice;
+		o.shading = cfg->shading;
 		err = pl_render_arena_bytes(&fw_scene, &v, &o, &port, &abytes);
 		if (err) { free(fb); return err; }
 	}
@@ -120,6 +130,9 @@ int main(int argc, char **argv)
 		else if (!strcmp(argv[i], "-o") && i + 1 < argc) out = argv[++i];
 		else if (!strcmp(argv[i], "--oled-ppm") && i + 1 < argc) ppm = argv[++i];
 		else if (!strcmp(argv[i], "--dice") && i + 1 < argc) cfg.dice = (uint32_t)strtoul(argv[++i], 0, 10);
+		else if (!strcmp(argv[i], "--shading") && i + 1 < argc) {
+			if (parse_shading(argv[++i], &cfg.shading) != 0) usage();
+		}
 		else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%ldx%ld", &w, &h) != 2) usage();
 		} else if (!strcmp(argv[i], "--format") && i + 1 < argc) {
@@ -153,6 +166,7 @@ int main(int argc, char **argv)
 			pl_render_opts_default(&o);
 			o.method = m;
 			if (cfg.dice) o.dice = cfg.dice;
+			o.shading = cfg.shading;
 			/* the port is only consulted for its format and order */
 			pl_mem_init(&mem, dummy, pl_format_line_bytes(cfg.format, cfg.width), cfg.width,
 			            cfg.height, cfg.format, cfg.order, &port);

@@ -1,6 +1,6 @@
 /* A QEMU TCG plugin that counts executed guest instructions, exactly.
 **
-**   qemu-system-arm ... -plugin ./libinsn.so,mark=0x1f4,out=insn.txt -d plugin
+**   qemu-system-arm ... -plugin ./libinsn.so,mark=0x1f4,out=insn.txt[,prof=prof.txt]
 **
 ** Every translated instruction gets an inline "add 1" to one 64-bit counter, run
 ** each time the instruction executes (not per translation block, so a block left
@@ -10,7 +10,10 @@
 ** difference of two marks is the instructions of one frame (plus the few of the
 ** call itself). At exit the plugin writes "total N" and one "mark N" line per
 ** recorded mark to out=FILE (default: QEMU's plugin log, -d plugin).
-** Instructions, not cycles: QEMU has no timing model.
+** With prof=FILE it also counts how often each translation block runs and writes
+** "vaddr instructions executions" per block to FILE (tests/firmware/profile.sh
+** turns that into instructions per function). Instructions, not cycles: QEMU
+** has no timing model.
 **
 ** Debian ships no qemu-plugin.h, so the few declarations used are written out
 ** below from QEMU's public plugin API (API version 1, as in QEMU 7.2).
@@ -40,6 +43,9 @@ void qemu_plugin_register_vcpu_insn_exec_inline(struct qemu_plugin_insn *insn,
 void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn *insn,
                                             qemu_plugin_vcpu_udata_cb_t cb,
                                             enum qemu_plugin_cb_flags flags, void *userdata);
+uint64_t qemu_plugin_tb_vaddr(const struct qemu_plugin_tb *tb);
+void qemu_plugin_register_vcpu_tb_exec_inline(struct qemu_plugin_tb *tb, enum qemu_plugin_op op,
+                                              void *ptr, uint64_t imm);
 void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, qemu_plugin_udata_cb_t cb, void *userdata);
 void qemu_plugin_outs(const char *string);
 
@@ -56,7 +62,15 @@ static uint64_t mark_addr;
 static int have_mark;
 static uint64_t marks[MAX_MARKS];
 static unsigned nmarks, lost_marks;
-static const char *out_path;
+static const char *out_path, *prof_path;
+
+/* One translation of a block (a block translated again gets another record). */
+typedef struct tb_rec {
+	uint64_t vaddr, execs;
+	size_t insns;
+} tb_rec;
+static tb_rec **recs;
+static size_t nrecs, caprecs;
 
 static void on_mark(unsigned int vcpu, void *udata)
 {
@@ -70,6 +84,22 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
 {
 	size_t i, n = qemu_plugin_tb_n_insns(tb);
 	(void)id;
+	if (prof_path) {
+		tb_rec *r = calloc(1, sizeof *r);
+		if (r && nrecs == caprecs) {
+			size_t c = caprecs ? 2 * caprecs : 4096;
+			tb_rec **nr = realloc(recs, c * sizeof *nr);
+			if (nr) { recs = nr; caprecs = c; }
+		}
+		if (r && nrecs < caprecs) {
+			r->vaddr = qemu_plugin_tb_vaddr(tb);
+			r->insns = n;
+			recs[nrecs++] = r;
+			qemu_plugin_register_vcpu_tb_exec_inline(tb, QEMU_PLUGIN_INLINE_ADD_U64, &r->execs, 1);
+		} else {
+			free(r);
+		}
+	}
 	for (i = 0; i < n; i++) {
 		struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
 		/* the mark callback first: a mark records the instructions before it */
@@ -97,6 +127,13 @@ static void report(qemu_plugin_id_t id, void *udata)
 		if (f) fputs(line, f); else qemu_plugin_outs(line);
 	}
 	if (f) fclose(f);
+	if (prof_path && (f = fopen(prof_path, "w")) != 0) {
+		size_t k;
+		for (k = 0; k < nrecs; k++)
+			if (recs[k]->execs)
+				fprintf(f, "%" PRIx64 " %zu %" PRIu64 "\n", recs[k]->vaddr, recs[k]->insns, recs[k]->execs);
+		fclose(f);
+	}
 }
 
 int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc, char **argv)
@@ -108,6 +145,8 @@ int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc, 
 			/* Thumb addresses carry bit 0 in symbol tables; instructions do not */
 			mark_addr = strtoull(argv[i] + 5, 0, 0) & ~(uint64_t)1;
 			have_mark = 1;
+		} else if (!strncmp(argv[i], "prof=", 5)) {
+			prof_path = argv[i] + 5;
 		} else if (!strncmp(argv[i], "out=", 4)) {
 			out_path = argv[i] + 4;
 		} else {

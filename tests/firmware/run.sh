@@ -60,6 +60,26 @@ SUMMARY=$FW_DIR/summary.txt
 : > "$SUMMARY"
 ok=1
 
+# ---- per-method settings ----------------------------------------------------------
+# mopts METHOD: the settings the issue measures a method with, as scene2c/fwref
+# options; mdefs METHOD: the same as the image's -D settings.
+mopts() {
+	case $1 in
+	watkins) echo "--dice 8 --shading gouraud" ;;
+	*) echo "" ;;
+	esac
+}
+mdefs() {
+	set -- $(mopts "$1")
+	while [ $# -ge 2 ]; do
+		case $1 in
+		--dice) printf ' -DFW_DICE=%s' "$2" ;;
+		--shading) printf ' -DFW_SHADING=PL_SHADE_%s' "$(echo "$2" | tr a-z A-Z)" ;;
+		esac
+		shift 2
+	done
+}
+
 # ---- which methods --------------------------------------------------------------
 # fwref --list: name, arena bytes, frame-buffer bytes, streams (1/0) at 320x240.
 if [ "$FW_PATTERN" = 1 ]; then
@@ -71,8 +91,9 @@ else
 	"$FWREF" --list --size ${W}x$H --format $FMT > "$FW_DIR/methods.txt" || { echo "firmware: fwref --list failed"; exit 1; }
 	METHODS=$(awk '$2 != "error" { print $1 }' "$FW_DIR/methods.txt")
 	[ -n "$METHODS" ] || { echo "firmware: the host build renders with no method"; exit 1; }
-	awk '{ printf "firmware: method %s: arena %s bytes at %sx%s, frame buffer %s, streams %s\n", $1, $2, W, H, $3, $4 }' \
+	awk '{ printf "firmware: method %s: arena bound %s bytes at %sx%s, frame buffer %s, streams %s\n", $1, $2, W, H, $3, $4 }' \
 		W=$W H=$H "$FW_DIR/methods.txt"
+	for m in $METHODS; do [ -n "$(mopts $m)" ] && echo "firmware: method $m measured with $(mopts $m)"; done
 fi
 
 # ---- building an image ------------------------------------------------------------
@@ -96,8 +117,8 @@ build_image() {
 		extra=pattern.c
 	else
 		"$SCENE2C" $SCENE -o /dev/null --header "$dir/fw_scene.h" --name fw \
-			--size ${iw}x$ih --algo "$method" --format "$ifmt" || return 1
-		mdef="-DFW_METHOD=$method"
+			--size ${iw}x$ih --algo "$method" --format "$ifmt" $(mopts "$method") || return 1
+		mdef="-DFW_METHOD=$method $(mdefs "$method")"
 		extra=
 	fi
 	fmtc=PL_FMT_$(echo "$ifmt" | tr a-z A-Z)
@@ -146,7 +167,7 @@ run_semi() {
 	( cd "$dir/run" && rm -f ./*.raw insn.txt &&
 	  timeout "$FW_TIMEOUT" "$@" -display none -monitor none -serial null \
 		-semihosting-config enable=on,target=native -icount shift=0,sleep=off \
-		-kernel ../fw.elf -plugin "$PLUGIN,mark=$mark,out=insn.txt" > qemu.out 2> fw.log )
+		-kernel ../fw.elf -plugin "$PLUGIN,mark=$mark,out=insn.txt,prof=prof.txt" > qemu.out 2> fw.log )
 }
 
 # check_frames TAG METHOD: compares the image's frames with the host's.
@@ -160,7 +181,7 @@ check_frames() {
 	for order in raster interlaced; do
 		ref=$dir/run/ref-$order.raw
 		got=$dir/run/$tag-$order.raw
-		"$FWREF" --method "$method" --size ${W}x$H --format $FMT --order $order -o "$ref" || { res=1; continue; }
+		"$FWREF" --method "$method" --size ${W}x$H --format $FMT --order $order $(mopts "$method") -o "$ref" || { res=1; continue; }
 		insn=$(awk '$1 == "mark" { m[n++] = $2 } END { if (n >= 2 * (k + 1)) printf "%.0f\n", m[2 * k + 1] - m[2 * k]; else print "?" }' k=$k "$dir/run/insn.txt" 2>/dev/null)
 		ticks=$(grep "tag=$tag-$order " "$dir/run/fw.log" | sed -n 's/.* ticks=\([0-9]*\) insn_per_tick=\([0-9]*\).*/\1 \2/p')
 		est=$(echo "$ticks" | awk 'NF == 2 && $2 > 0 { printf "%.0f\n", $1 * $2 }')
@@ -203,6 +224,8 @@ for method in $METHODS; do
 			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
 			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
 			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext" >> "$SUMMARY"
+			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 > "$dir/profile.txt" 2>/dev/null &&
+				[ $target = m3 ] && echo "firmware: $tag: profile (whole run, by function) in $dir/profile.txt: $(head -3 "$dir/profile.txt" | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $3, $2 }')"
 		fi
 		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
 	done
@@ -247,7 +270,7 @@ if [ -n "$oled_method" ]; then
 		printf 'screendump oled.ppm\nquit\n' >&3
 		wait $qp
 	)
-	"$oref" --method "$oled_method" --size ${OLED_W}x$OLED_H --format gray4 --order interlaced \
+	"$oref" --method "$oled_method" --size ${OLED_W}x$OLED_H --format gray4 --order interlaced $(mopts "$oled_method") \
 		--oled-ppm "$dir/run/ref.ppm" -o "$dir/run/ref.raw"
 	if grep -q "^fw: frame sent" "$dir/run/fw.log" && cmp -s "$dir/run/ref.ppm" "$dir/run/oled.ppm"; then
 		verdict_oled=MATCH
@@ -284,6 +307,22 @@ fig=
 for m in hybrid $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS; do
 	if grep -q "^m3-$m size " "$SUMMARY"; then fig=$m; break; fi
 done
+# The budgets of issue 6 (M3 at 72 MHz, 1 instruction = 1 cycle), reported here,
+# not enforced: budget METHOD FLASH_MAX RAM_MAX FPS_MIN CORE_TEXT_MAX (- = none).
+budget() {
+	line=$(awk -v t="m3-$1" '$1 == t && $2 == "size" { print $3, $4, $8 }' "$SUMMARY")
+	[ -n "$line" ] || { echo "firmware: budget $1: n/a (no such method in this build)"; return; }
+	set -- "$1" "$2" "$3" "$4" "$5" $line "$(fps "$1")"
+	awk -v m="$1" -v fmax="$2" -v rmax="$3" -v pmin="$4" -v tmax="$5" -v f="$6" -v r="$7" -v t="$8" -v p="$9" 'BEGIN {
+		printf "firmware: budget %s (m3, %s):", m, m == "watkins" ? "dice 8, Gouraud" : "default settings"
+		if (fmax != "-") printf " flash=%d/%d %s", f, fmax, f <= fmax ? "ok" : "OVER"
+		if (rmax != "-") printf " ram=%d/%d %s", r, rmax, r <= rmax ? "ok" : "OVER"
+		if (pmin != "-") printf " fps=%s/%s %s", p, pmin, (p != "n/a" && p + 0 >= pmin) ? "ok" : "UNDER"
+		if (tmax != "-") printf " core_text=%d/%d %s", t, tmax, t < tmax ? "ok" : "OVER"
+		printf "\n" }'
+}
+budget hybrid 65536 20480 4 -
+budget watkins - 32768 10 8192
 [ -n "$fig" ] && [ "$fig" != hybrid ] && echo "firmware: no hybrid in this build: flash/ram below are the m3-$fig image's"
 set -- $(awk -v t="m3-$fig" '$1 == t && $2 == "size" { print $3, $4 }' "$SUMMARY") 0 0
 flash=$1 ram=$2
