@@ -265,6 +265,8 @@ int main(int argc, char **argv)
 	ro.shading = o.shading;
 	ro.dither = o.dither;
 	ro.dice = o.dice;
+	ro.aa = o.aa;
+	ro.band = o.band;
 	rc = PLR_EXIT_USAGE;
 	if (!ro.method) {
 		plr_error("no visible-surface method of this build draws this scene");

@@ -272,6 +272,24 @@ static int opt_dice(plr_opts *o, const char *opt, const char *a)
 	return 0;
 }
 
+static int opt_aa(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 1, 64, &v))
+		return -1;
+	o->aa = (uint32_t)v;
+	return 0;
+}
+
+static int opt_band(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 1, 4096, &v))
+		return -1;
+	o->band = (uint32_t)v;
+	return 0;
+}
+
 static const char *const shade_names[] = { "default", "flat", "gouraud", "phong", "exact", NULL };
 static const char *const order_names[] = { "raster", "interlaced", "interlaced-bottom", NULL };
 static const char *const dither_names[] = { "default", "none", "ordered", "diffuse", NULL };
@@ -387,6 +405,8 @@ static const plr_option options[] = {
 	{ "--material", NULL, "R,G,B,KS,N[,T]", "default material, T its transmission (0.8,0.8,0.8,0.3,20,0; OBJ materials win)", opt_material },
 	{ "--algo", NULL, "NAME", "visible-surface method (default: the best for the scene)", opt_algo },
 	{ "--dice", NULL, "N", "patches diced N x N for polygon methods (default 8)", opt_dice },
+	{ "--aa", NULL, "N", "antialiasing, N samples' worth of coverage per pixel (default 1 = off)", opt_aa },
+	{ "--band", NULL, "K", "warnock: subdivide bands of K lines, streamed in order (default: the whole frame)", opt_band },
 	{ "--shade", NULL, "MODE", "flat|gouraud|phong|exact (default exact for patches, gouraud for polygons)", opt_shade },
 	{ "--order", NULL, "ORDER", "raster|interlaced|interlaced-bottom line order (default raster)", opt_order },
 	{ "--format", NULL, "NAME", "pixel format of the frame (default rgb888)", opt_format },
@@ -443,6 +463,7 @@ static void set_defaults(plr_opts *o)
 	o->material[4] = 20;
 	o->method = NULL;
 	o->dice = 8;
+	o->aa = 1;
 	o->shading = PL_SHADE_DEFAULT;
 	o->order = PL_ORDER_RASTER;
 	o->format = PL_FMT_RGB888;

@@ -33,6 +33,7 @@ typedef struct plr_opts {
 	double material[6];           /* --material R,G,B,KS,N[,T] (T: transmission) */
 	const pl_method *method;      /* --algo, NULL: pl_method_for_scene() */
 	uint32_t dice;                /* --dice */
+	uint32_t aa, band;            /* --aa, --band */
 	pl_shading shading;           /* --shade */
 	pl_order order;               /* --order */
 	pl_format format;             /* --format */

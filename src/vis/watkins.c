@@ -139,7 +139,12 @@ typedef struct wk {
 	uint16_t *ord;
 	int mode;                   /* and its shading mode */
 	uint32_t patches;           /* active patch list */
-	int32_t row;                /* row being built */
+	int32_t row;                /* sub-row being scanned (aa per row; = the row when aa is 1) */
+	int32_t prow;               /* the row (of the image) it belongs to */
+	int32_t naa;                /* sub-rows per row: opts->aa */
+	int32_t vrows;              /* height * naa */
+	pl_c15 *aa_rgb;             /* aa with transparency: colours of a piece, 3 per pixel */
+	uint16_t *aa_cov;           /* and their coverage */
 	int32_t last_row;           /* previous row of this pass, -1 at its start */
 	uint32_t changed;           /* edges entered / left / reordered this row */
 	int err;
@@ -167,6 +172,32 @@ static inline int32_t sat32(int64_t v)
 static inline int64_t pow2(unsigned s)
 {
 	return (int64_t)1 << s;
+}
+
+static inline int64_t floor_div(int64_t a, int64_t d)
+{
+	int64_t q = a / d;
+	return (a % d != 0 && (a < 0) != (d < 0)) ? q - 1 : q;
+}
+
+/* Sub-rows: row r has naa of them, sub-row v = r naa + k with its centre at
+** y = (2 v + 1) / (2 naa) pixels; with naa = 1 they are the rows and their pixel
+** centres. The first sub-row whose centre is at or below y (Q16 pixels): */
+static inline int32_t sub_first(const wk *w, int64_t y)
+{
+	int64_t num = y * 2 * w->naa - PL_Q16_ONE;
+	return (int32_t)clamp64(pl_asr64(num + 2 * PL_Q16_ONE - 1, 17), -(INT32_MAX / 2), INT32_MAX / 2);
+}
+
+/* The first and last row with a sub-row centre in [y, ...) or (..., y). */
+static inline int32_t row_first(const wk *w, int64_t y)
+{
+	return (int32_t)floor_div(sub_first(w, y), w->naa);
+}
+
+static inline int32_t row_last(const wk *w, int64_t y)
+{
+	return (int32_t)floor_div((int64_t)sub_first(w, y) - 1, w->naa);
 }
 
 /* The smallest s such that every |v[i]| >> s <= lim. */
@@ -340,12 +371,12 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 		t = b;
 		u = a;
 	}
-	r0 = pl_px_ceil(t->y);
-	r1 = pl_px_ceil(u->y) - 1;
+	r0 = sub_first(w, t->y);
+	r1 = sub_first(w, u->y) - 1;
 	if (r0 < 0)
 		r0 = 0;
-	if (r1 >= w->fr->height)
-		r1 = w->fr->height - 1;
+	if (r1 >= w->vrows)
+		r1 = w->vrows - 1;
 	if (r1 < r0 || r1 < w->row)
 		return 0;
 	if (!(eh = pl_pool_alloc(&w->pool, sizeof(wedge))))
@@ -354,9 +385,14 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 	dy = (int64_t)u->y - t->y;
 	dxt = (int64_t)u->x - t->x;
 	/* x at the centre of row r0, and per row */
-	/* dy > 0; |(yc - y_top) dxt| < 2^62 in the guard band */
-	e->x = sat32((int64_t)t->x + ((int64_t)r0 * PL_Q16_ONE + PL_Q16_ONE / 2 - t->y) * dxt / dy);
-	e->dx = sat32(dxt * PL_Q16_ONE / dy);
+	{
+		/* x at the centre of sub-row r0: x_top + (yc - y_top) dxt / dy with
+		** naa (yc - y_top) = dn exactly; dy > 0, |dn / naa * dxt| < 2^62 */
+		int64_t dn = (2 * (int64_t)r0 + 1) * (PL_Q16_ONE / 2) - (int64_t)w->naa * t->y;
+		int64_t q = dn / w->naa, r = dn % w->naa;
+		e->x = sat32((int64_t)t->x + (q * dxt + r * dxt / w->naa) / dy);
+		e->dx = sat32(dxt * PL_Q16_ONE / (dy * w->naa));
+	}
 	e->last = (uint16_t)r1;
 	e->f[0] = (uint16_t)s0;
 	e->f[1] = (uint16_t)s1;
@@ -403,12 +439,14 @@ static inline int64_t scaled_div(int64_t a, int64_t d, unsigned k, int64_t lim)
 
 /* Fills the planes of face f from three vertices; returns 0, or 1 when the
 ** triangle has no area at 1/16 pixel (it covers no pixel centre then). Slopes
-** come from Cramer's rule at 1/16 pixel: |dx|, |dy| < 2^20 in the guard band, so
-** det < 2^41, depth terms < 2^53 and attribute terms < 2^52. */
-static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na)
+** come from Cramer's rule at 1/16 pixel (y in sub-rows): |dx| < 2^20, |dy| < 2^26
+** in the guard band, so det < 2^47, depth terms < 2^59 and attribute terms < 2^58. */
+static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
+                       int32_t naa)
 {
-	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 12), ey1 = pl_rshr64((int64_t)v1->y - v0->y, 12);
-	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 12), ey2 = pl_rshr64((int64_t)v2->y - v0->y, 12);
+	/* y in sub-rows (naa per row): the plane's y unit is one sub-row */
+	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 12), ey1 = pl_rshr64(((int64_t)v1->y - v0->y) * naa, 12);
+	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 12), ey2 = pl_rshr64(((int64_t)v2->y - v0->y) * naa, 12);
 	int64_t det = ex1 * ey2 - ex2 * ey1, g[2], ga[6], dxq, dyq;
 	int32_t xr, yr;
 	int k;
@@ -420,18 +458,18 @@ static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *
 	f->yr = (int16_t)yr;
 	/* reference pixel centre - v0, Q16 (within a pixel) */
 	dxq = (int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x;
-	dyq = (int64_t)yr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->y;
+	dyq = (int64_t)yr * naa * PL_Q16_ONE + PL_Q16_ONE / 2 - (int64_t)v0->y * naa;
 	{
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
 		unsigned s;
-		g[0] = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 45);
-		g[1] = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 45);
+		g[0] = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
+		g[1] = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 40);
 		s = fit_shift(g, 2, INT32_MAX);
 		f->zsh = (uint8_t)s;
 		f->za = (int32_t)(s ? pl_rshr64(g[0], s) : g[0]);
 		f->zb = (int32_t)(s ? pl_rshr64(g[1], s) : g[1]);
-		/* |g| <= 2^45, |dq| <= 2^16 */
+		/* |g| <= 2^40, |dxq| <= 2^16, |dyq| <= 2^22 */
 		f->zr = (int64_t)v0->z * 256 + pl_asr64(g[0] * dxq + g[1] * dyq, 16);
 	}
 	for (k = 0; k < na; k++) {
@@ -502,7 +540,7 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 		if (!h)
 			return PL_ERR_NOMEM;
 		f = FACE(w, h);
-		if (face_planes(f, &v[0], &v[i], &v[i + 1], fi->mode == PL_SHADE_FLAT ? 0 : na)) {
+		if (face_planes(f, &v[0], &v[i], &v[i + 1], fi->mode == PL_SHADE_FLAT ? 0 : na, w->naa)) {
 			pl_pool_free(&w->pool, h, sizeof(wface));
 			continue;
 		}
@@ -653,8 +691,8 @@ static int poly_rows(const wk *w, const pl_vec3 *e, int n, int32_t *y0, int32_t 
 			if (y > ymax) ymax = y;
 		}
 	}
-	*y0 = pl_px_ceil(ymin);
-	*y1 = pl_px_ceil(ymax) - 1;
+	*y0 = row_first(w, ymin);
+	*y1 = row_last(w, ymax);
 	return 0;
 }
 
@@ -681,8 +719,8 @@ static int patch_hull_rows(const wk *w, const pl_patch *p, int32_t *y0, int32_t 
 		*y1 = w->fr->height - 1;
 		return 0;
 	}
-	*y0 = pl_px_ceil(ymin) - 1;
-	*y1 = pl_px_ceil(ymax);
+	*y0 = row_first(w, ymin) - 1;
+	*y1 = row_last(w, ymax) + 1;
 	return 0;
 }
 
@@ -990,11 +1028,11 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 					hi = c > hi ? c : hi;
 					lo = d < lo ? d : lo;
 					hi = d > hi ? d : hi;
-					r0 = pl_px_ceil((int64_t)lo - 256);
-					r1 = pl_px_ceil((int64_t)hi + 256) - 1;
+					r0 = row_first(w, (int64_t)lo - 256);
+					r1 = row_last(w, (int64_t)hi + 256);
 					if (r0 < 0) r0 = 0;
 					if (r1 >= H) r1 = H - 1;
-					if (r1 < r0 || r1 < w->row) {
+					if (r1 < r0 || r1 < w->prow) {
 						cy0[i * n + j] = -1;
 						continue;
 					}
@@ -1167,7 +1205,7 @@ static int patches_row(wk *w)
 		wpatch *ps = pl_pool_ptr(&w->pool, h);
 		wcell *cl = patch_cells(ps, w->n);
 		int err;
-		while (ps->cur < ps->ncell && (int32_t)cl[ps->cur].y0 <= w->row) {
+		while (ps->cur < ps->ncell && (int32_t)cl[ps->cur].y0 <= w->prow) {
 			if ((err = enter_cell(w, ps, cl[ps->cur].cell)))
 				return err;
 			ps->cur++;
@@ -1195,34 +1233,50 @@ static inline uint32_t face_key(const wface *f)
 	return (uint32_t)f->id << 16 | f->sub;
 }
 
-static inline int64_t face_depth(const wface *f, int32_t px, int32_t py)
+/* Depth of face f at pixel px of sub-row v, minus its reference sub-row. */
+static inline int64_t face_depth(const wface *f, int32_t px, int32_t dv)
 {
-	return f->zr + ((int64_t)f->za * (px - f->xr) + (int64_t)f->zb * (py - f->yr)) * pow2(f->zsh);
+	return f->zr + ((int64_t)f->za * (px - f->xr) + (int64_t)f->zb * dv) * pow2(f->zsh);
 }
 
-/* f in front of g at pixel x of the row (ties by key). */
-static inline int in_front(const wface *f, const wface *g, int32_t x, int32_t y)
+/* f in front of g at pixel x of sub-row v (ties by key). */
+static inline int in_front_v(const wface *f, const wface *g, int32_t x, int32_t v, int32_t naa)
 {
-	int64_t a = face_depth(f, x, y), b = face_depth(g, x, y);
+	int64_t a = face_depth(f, x, v - f->yr * naa), b = face_depth(g, x, v - g->yr * naa);
 	return a < b || (a == b && face_key(f) < face_key(g));
 }
 
+static inline int in_front(const wk *w, const wface *f, const wface *g, int32_t x)
+{
+	return in_front_v(f, g, x, w->row, w->naa);
+}
+
+/* Depth of f at pixel px of the current sub-row. */
+static inline int64_t depth_at(const wk *w, const wface *f, int32_t px)
+{
+	return face_depth(f, px, w->row - f->yr * w->naa);
+}
+
 /* Emits pixels [x0, x1) of the current row from face fh. */
-static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode)
+static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode, pl_q30 cover)
 {
 	pl_frame *fr = w->fr;
 	const wface *f = FACE(w, fh);
 	pl_span sp;
-	int32_t y = w->row, k;
+	int32_t y = w->row - f->yr * w->naa, k;   /* sub-rows from the reference */
 	int kind;
 	int64_t sa = pow2(f->ash);
 	memset(&sp, 0, sizeof sp);
-	sp.y = y;
+	sp.y = w->prow;
 	sp.x0 = x0;
 	sp.x1 = x1;
 	sp.id = f->id;
 	sp.mat = &w->sc->mat[f->mat];
 	sp.interp = PL_SPAN_Z;
+	if (cover) {
+		sp.interp |= PL_SPAN_COVER;
+		sp.cover = cover;
+	}
 	sp.z = face_depth(f, x0, y) * 256;
 	sp.dz = (int64_t)f->za * pow2(f->zsh) * 256;
 	{
@@ -1246,7 +1300,7 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 			sp.interp |= PL_SPAN_RGB;
 			for (k = 0; k < 3; k++) {
 				int64_t v = (int64_t)f->av[k] * 65536 +
-				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * y) * sa;
 				sp.rgb[k] = mode == PL_SHADE_FLAT ? f->av[k] * 65536 : sat32(v);
 				sp.drgb[k] = mode == PL_SHADE_FLAT ? 0 : sat32((int64_t)f->aa[k] * sa);
 			}
@@ -1255,7 +1309,7 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 			sp.interp |= PL_SPAN_NRM;
 			for (k = 0; k < 3; k++) {
 				int64_t v = (int64_t)f->av[k] * 65536 +
-				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * y) * sa;
 				sp.n[k] = sat32(v);
 				sp.dn[k] = sat32((int64_t)f->aa[k] * sa);
 			}
@@ -1268,7 +1322,7 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 				pl_nvec3 nn;
 				for (k = 0; k < 2; k++) {
 					int64_t v = (int64_t)f->av[k] * 65536 +
-					            ((int64_t)f->aa[k] * (x - f->xr) + (int64_t)f->ab[k] * (y - f->yr)) * sa;
+					            ((int64_t)f->aa[k] * (x - f->xr) + (int64_t)f->ab[k] * y) * sa;
 					st[k] = (pl_q30)clamp64(v, 0, PL_Q30_ONE);
 				}
 				if (pl_patch_normal(patch, st[0], st[1], &nn))
@@ -1277,7 +1331,7 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 				sp.x0 = x;
 				sp.x1 = x + 1;
 				sp.z = face_depth(f, x, y) * 256;
-				sp.interp = PL_SPAN_Z | PL_SPAN_NRM | PL_SPAN_ST;
+				sp.interp = PL_SPAN_Z | PL_SPAN_NRM | PL_SPAN_ST | (cover ? PL_SPAN_COVER : 0u);
 				sp.n[0] = nn.x;
 				sp.n[1] = nn.y;
 				sp.n[2] = nn.z;
@@ -1287,6 +1341,11 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 			}
 		}
 	}
+}
+
+static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode)
+{
+	emit_cov(w, fh, x0, x1, pmode, 0);
 }
 
 static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
@@ -1312,9 +1371,9 @@ static void put_piece(wk *w, pend_emit *pe, uint32_t fh, int32_t x0, int32_t x1)
 
 /* First pixel in (x0, x1) where f gets in front of g, given g in front at x0 and
 ** f in front at x1 - 1 (so the depth difference falls). */
-static int32_t cross_px(const wface *f, const wface *g, int32_t x0, int32_t y)
+static int32_t cross_px(const wk *w, const wface *f, const wface *g, int32_t x0)
 {
-	int64_t g0 = face_depth(f, x0, y) - face_depth(g, x0, y);   /* >= 0 */
+	int64_t g0 = depth_at(w, f, x0) - depth_at(w, g, x0);   /* >= 0 */
 	int64_t s = (int64_t)f->za * pow2(f->zsh) - (int64_t)g->za * pow2(g->zsh);   /* < 0 */
 	int64_t k;
 	if (s >= 0)
@@ -1343,7 +1402,6 @@ static inline int face_opaque(const wk *w, const wface *f)
 static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
 {
 	uint32_t np = w->npres, i, n;
-	int32_t y = w->row;
 	int err;
 	if ((err = grow(w, &w->ord_h, &w->ord, &w->cord, np)))
 		return err;
@@ -1361,7 +1419,7 @@ static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
 			uint32_t lo = 0, hi = n;
 			while (lo < hi) {
 				uint32_t mid = (lo + hi) / 2;
-				if (in_front(FACE(w, w->ord[mid]), f, x0, y))
+				if (in_front(w, FACE(w, w->ord[mid]), f, x0))
 					lo = mid + 1;
 				else
 					hi = mid;
@@ -1379,8 +1437,8 @@ static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
 		/* pairs down to the nearest opaque face (and the one behind it) */
 		for (i = 0; i + 1 < n && i <= op; i++) {
 			const wface *a = FACE(w, w->ord[i]), *b = FACE(w, w->ord[i + 1]);
-			if (in_front(b, a, x1 - 1, y)) {
-				int32_t c = cross_px(b, a, x0, y);
+			if (in_front(w, b, a, x1 - 1)) {
+				int32_t c = cross_px(w, b, a, x0);
 				if (c < end)
 					end = c;
 			}
@@ -1400,7 +1458,6 @@ static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
 static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_t cand, int *kept)
 {
 	uint32_t np = w->npres, i, win = 0, first = 0;
-	int32_t y = w->row;
 	int whole = 1;
 	*kept = 0;
 	if (w->st)
@@ -1421,7 +1478,7 @@ static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_
 			const wface *f = FACE(w, w->pres[i]);
 			if (w->pres[i] == cand)
 				continue;
-			if (!in_front(c, f, x0, y) || !in_front(c, f, x1 - 1, y))
+			if (!in_front(w, c, f, x0) || !in_front(w, c, f, x1 - 1))
 				ok = 0;
 		}
 		if (ok) {
@@ -1435,13 +1492,13 @@ static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_
 		int32_t end = x1;
 		win = w->pres[0];
 		for (i = 1; i < np; i++)
-			if (in_front(FACE(w, w->pres[i]), FACE(w, win), x0, y))
+			if (in_front(w, FACE(w, w->pres[i]), FACE(w, win), x0))
 				win = w->pres[i];
 		W = FACE(w, win);
 		for (i = 0; i < np; i++) {
 			const wface *f = FACE(w, w->pres[i]);
-			if (w->pres[i] != win && in_front(f, W, x1 - 1, y)) {
-				int32_t c = cross_px(f, W, x0, y);
+			if (w->pres[i] != win && in_front(w, f, W, x1 - 1)) {
+				int32_t c = cross_px(w, f, W, x0);
 				if (c < end)
 					end = c;
 			}
@@ -1482,6 +1539,277 @@ static void present_remove(wk *w, uint32_t fh)
 			w->pres[i] = w->pres[--w->npres];
 			return;
 		}
+}
+
+/* ---- antialiasing: sub-rows with exact horizontal coverage -------------- */
+
+/* Depth of f at x (Q16 pixels) on the current sub-row: the plane through the
+** pixel centres, continued linearly between them. */
+static int64_t depth_q16(const wk *w, const wface *f, int64_t x)
+{
+	int64_t px = pl_asr64(x - PL_Q16_ONE / 2, 16);
+	int64_t fr = x - (px * PL_Q16_ONE + PL_Q16_ONE / 2);      /* [0, 2^16) */
+	return depth_at(w, f, (int32_t)clamp64(px, -65536, 65536)) +
+	       pl_asr64((int64_t)f->za * pow2(f->zsh) * fr, 16);
+}
+
+static int front_q16(const wk *w, const wface *f, const wface *g, int64_t x)
+{
+	int64_t a = depth_q16(w, f, x), b = depth_q16(w, g, x);
+	return a < b || (a == b && face_key(f) < face_key(g));
+}
+
+/* Where f gets in front of g in (xa, xb) (Q16), given g in front at xa. */
+static int64_t cross_q16(const wk *w, const wface *f, const wface *g, int64_t xa)
+{
+	int64_t g0 = depth_q16(w, f, xa) - depth_q16(w, g, xa);
+	int64_t ds = (int64_t)f->za * pow2(f->zsh) - (int64_t)g->za * pow2(g->zsh);
+	if (ds >= 0)
+		return xa + 1;
+	return xa + 1 + scaled_div(g0, -ds, 16, (int64_t)1 << 40);
+}
+
+/* Colour of face f at pixel x of the current row (shaded now). */
+static void face_colour(wk *w, const wface *f, int32_t x, pl_c15 out[3])
+{
+	pl_frame *fr = w->fr;
+	int32_t dv = w->row - f->yr * w->naa;
+	int64_t sa = pow2(f->ash), v[3];
+	uint32_t o, i;
+	pl_shading mode;
+	const pl_patch *patch = NULL;
+	int k, kind;
+	const pl_material *m = &w->sc->mat[f->mat];
+	prim_locate(w, (uint32_t)f->id - 1, &o, &i);
+	if (w->sc->obj[o].mesh) {
+		mode = fr->shade_mesh;
+	} else {
+		mode = fr->shade_patch;
+		patch = &w->sc->obj[o].patches->patch[i];
+	}
+	kind = attr_kind(mode, patch != NULL);
+	for (k = 0; k < 3; k++)
+		v[k] = (int64_t)f->av[k] * 65536 + ((int64_t)f->aa[k] * (x - f->xr) + (int64_t)f->ab[k] * dv) * sa;
+	if (mode == PL_SHADE_FLAT || kind == AT_RGB) {
+		for (k = 0; k < 3; k++) {
+			int64_t c = pl_asr64(mode == PL_SHADE_FLAT ? (int64_t)f->av[k] * 65536 : v[k], 15);
+			out[k] = (pl_c15)clamp64(c, 0, PL_C_ONE);
+		}
+	} else {
+		pl_q30 u[3];
+		int16_t n16[3];
+		pl_nvec3 nn;
+		if (kind == AT_NRM) {
+			if (pl_normalize64_q30(v[0], v[1], v[2], u))
+				u[0] = u[1] = 0, u[2] = PL_Q30_ONE;
+			nn = (pl_nvec3){ u[0], u[1], u[2] };
+		} else {
+			if (pl_patch_normal(patch, (pl_q30)clamp64(v[0], 0, PL_Q30_ONE),
+			                    (pl_q30)clamp64(v[1], 0, PL_Q30_ONE), &nn))
+				nn = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+			nn = pl_camera_dir_to_eye(&fr->cam, nn);
+		}
+		n16[0] = (int16_t)clamp64(pl_rshr64(nn.x, 15), -32767, 32767);
+		n16[1] = (int16_t)clamp64(pl_rshr64(nn.y, 15), -32767, 32767);
+		n16[2] = (int16_t)clamp64(pl_rshr64(nn.z, 15), -32767, 32767);
+		pl_shade_fragment(fr, m, n16, x, w->prow,
+		                  (pl_depth)clamp64(pl_asr64(depth_at(w, f, x), 8), 0, PL_DEPTH_FAR), out);
+	}
+}
+
+/* Pixels touched by [xa, xb) (Q16) and the coverage of each, in Q30 of a row:
+** calls put(x0, x1, cover) for runs of equal coverage. */
+typedef struct aa_piece { uint32_t fh; int64_t xa, xb; } aa_piece;
+
+static void emit_aa(wk *w, uint32_t fh, int64_t xa, int64_t xb)
+{
+	pl_q30 unit = (pl_q30)(PL_Q30_ONE / w->naa);
+	int32_t p0 = (int32_t)(xa >> 16), p1 = (int32_t)((xb - 1) >> 16);
+	if (xb <= xa)
+		return;
+	if (p0 == p1) {
+		emit_cov(w, fh, p0, p0 + 1, PL_PUT_ADD, (pl_q30)(((xb - xa) * unit) >> 16));
+		return;
+	}
+	emit_cov(w, fh, p0, p0 + 1, PL_PUT_ADD, (pl_q30)((((int64_t)(p0 + 1) * PL_Q16_ONE - xa) * unit) >> 16));
+	if (p1 > p0 + 1)
+		emit_cov(w, fh, p0 + 1, p1, PL_PUT_ADD, unit);
+	emit_cov(w, fh, p1, p1 + 1, PL_PUT_ADD, (pl_q30)(((xb - (int64_t)p1 * PL_Q16_ONE) * unit) >> 16));
+}
+
+static void piece_aa(wk *w, aa_piece *pc, uint32_t fh, int64_t xa, int64_t xb)
+{
+	if (pc->fh == fh && pc->xb == xa) {
+		pc->xb = xb;
+		return;
+	}
+	if (pc->fh)
+		emit_aa(w, pc->fh, pc->xa, pc->xb);
+	pc->fh = fh;
+	pc->xa = xa;
+	pc->xb = xb;
+}
+
+/* A stack of faces (transparency) over [xa, xb): composited per pixel, back to
+** front, and added with its coverage. */
+static void stack_aa(wk *w, const uint16_t *ord, uint32_t op, uint32_t n, int64_t xa, int64_t xb)
+{
+	pl_frame *fr = w->fr;
+	int32_t p0 = (int32_t)(xa >> 16), p1 = (int32_t)((xb - 1) >> 16), x;
+	int64_t unit = PL_C_ONE / w->naa;
+	pl_span sp;
+	if (xb <= xa)
+		return;
+	for (x = p0; x <= p1; x++) {
+		int64_t lo = xa > (int64_t)x * PL_Q16_ONE ? xa : (int64_t)x * PL_Q16_ONE;
+		int64_t hi = xb < (int64_t)(x + 1) * PL_Q16_ONE ? xb : (int64_t)(x + 1) * PL_Q16_ONE;
+		int64_t c[3] = { 0, 0, 0 }, A = 0;    /* premultiplied, Q15 */
+		uint32_t i;
+		int k;
+		if (op < n) {
+			pl_c15 o[3];
+			face_colour(w, FACE(w, ord[op]), x, o);
+			c[0] = o[0]; c[1] = o[1]; c[2] = o[2];
+			A = PL_C_ONE;
+		}
+		for (i = op < n ? op : n; i > 0; i--) {
+			const wface *f = FACE(w, ord[i - 1]);
+			int64_t al = (PL_C_ONE - ((int64_t)w->sc->mat[f->mat].transmit >> 15));
+			pl_c15 t[3];
+			face_colour(w, f, x, t);
+			for (k = 0; k < 3; k++)
+				c[k] = (c[k] * (PL_C_ONE - al) + t[k] * al) >> 15;
+			A = (A * (PL_C_ONE - al) >> 15) + al;
+		}
+		if (A <= 0) {
+			w->aa_cov[x] = 0;
+			continue;
+		}
+		for (k = 0; k < 3; k++)
+			w->aa_rgb[3 * x + k] = (pl_c15)clamp64(c[k] * PL_C_ONE / A, 0, PL_C_ONE);
+		w->aa_cov[x] = (uint16_t)clamp64(((hi - lo) * unit >> 16) * A >> 15, 0, PL_C_ONE);
+	}
+	memset(&sp, 0, sizeof sp);
+	sp.y = w->prow;
+	sp.x0 = p0;
+	sp.x1 = p1 + 1;
+	sp.id = FACE(w, ord[0])->id;
+	sp.mat = &w->sc->mat[FACE(w, ord[0])->mat];
+	sp.array = PL_SPAN_RGB | PL_SPAN_COVER;
+	sp.interp = PL_SPAN_Z;
+	sp.z = depth_at(w, FACE(w, ord[0]), p0) * 256;
+	sp.dz = (int64_t)FACE(w, ord[0])->za * pow2(FACE(w, ord[0])->zsh) * 256;
+	sp.rgba = w->aa_rgb + 3 * p0;
+	sp.cova = w->aa_cov + p0;
+	pl_line_put(fr, &sp, PL_PUT_ADD);
+}
+
+/* Resolves (xa, xb) of the current sub-row (Q16) with the faces present. */
+static int solve_aa(wk *w, aa_piece *pc, int64_t xa, int64_t xb)
+{
+	uint32_t np = w->npres, i;
+	int err;
+	if (np == 1 && face_opaque(w, FACE(w, w->pres[0]))) {
+		piece_aa(w, pc, w->pres[0], xa, xb);
+		return 0;
+	}
+	if (!w->transp || all_opaque(w)) {
+		while (xa < xb) {
+			uint32_t win = w->pres[0];
+			const wface *W;
+			int64_t end = xb;
+			for (i = 1; i < np; i++)
+				if (front_q16(w, FACE(w, w->pres[i]), FACE(w, win), xa))
+					win = w->pres[i];
+			W = FACE(w, win);
+			for (i = 0; i < np; i++) {
+				const wface *f = FACE(w, w->pres[i]);
+				if (w->pres[i] != win && front_q16(w, f, W, xb - 1)) {
+					int64_t c = cross_q16(w, f, W, xa);
+					if (c < end)
+						end = c;
+				}
+			}
+			piece_aa(w, pc, win, xa, end);
+			xa = end;
+		}
+		return 0;
+	}
+	if ((err = grow(w, &w->ord_h, &w->ord, &w->cord, np)))
+		return err;
+	if (pc->fh) {
+		emit_aa(w, pc->fh, pc->xa, pc->xb);
+		pc->fh = 0;
+	}
+	while (xa < xb) {
+		int64_t end = xb;
+		uint32_t n = 0, op;
+		for (i = 0; i < np; i++) {
+			const wface *f = FACE(w, w->pres[i]);
+			uint32_t lo = 0, hi = n, j;
+			while (lo < hi) {
+				uint32_t mid = (lo + hi) / 2;
+				if (front_q16(w, FACE(w, w->ord[mid]), f, xa))
+					lo = mid + 1;
+				else
+					hi = mid;
+			}
+			for (j = n; j > lo; j--)
+				w->ord[j] = w->ord[j - 1];
+			w->ord[lo] = w->pres[i];
+			n++;
+		}
+		for (op = 0; op < n && !face_opaque(w, FACE(w, w->ord[op])); op++)
+			;
+		for (i = 0; i + 1 < n && i <= op; i++) {
+			const wface *a = FACE(w, w->ord[i]), *b = FACE(w, w->ord[i + 1]);
+			if (front_q16(w, b, a, xb - 1)) {
+				int64_t c = cross_q16(w, b, a, xa);
+				if (c < end)
+					end = c;
+			}
+		}
+		stack_aa(w, w->ord, op, n, xa, end);
+		xa = end;
+	}
+	return 0;
+}
+
+static int walk_row_aa(wk *w)
+{
+	int64_t Wq = (int64_t)w->fr->width * PL_Q16_ONE, prev = 0;
+	uint32_t i;
+	aa_piece pc = { 0, 0, 0 };
+	int err;
+	w->npres = 0;
+	for (i = 0; i < w->nael; i++) {
+		wedge *e = EDGE(w, w->ael[i]);
+		int64_t x = clamp64(e->x, 0, Wq);
+		int s;
+		if (x > prev && w->npres > 0 && (err = solve_aa(w, &pc, prev, x)))
+			return err;
+		for (s = 0; s < 2; s++) {
+			uint32_t sl = e->f[s];
+			wface *f;
+			if (!sl)
+				continue;
+			f = FACE(w, FACE_H(sl));
+			if (sl & FACE_OUT) {
+				if (--f->cnt == 0)
+					present_remove(w, FACE_H(sl));
+			} else if (++f->cnt == 1 && (err = present_add(w, FACE_H(sl)))) {
+				return err;
+			}
+		}
+		if (x > prev)
+			prev = x;
+	}
+	for (i = 0; i < w->npres; i++)
+		FACE(w, w->pres[i])->cnt = 0;
+	w->npres = 0;
+	if (pc.fh)
+		emit_aa(w, pc.fh, pc.xa, pc.xb);
+	return 0;
 }
 
 /* Steps the AEL to the current row: retires edges past their last row, moves
@@ -1656,6 +1984,10 @@ static int setup(wk *w, pl_frame *fr)
 	w->sc = s;
 	w->st = fr->stats;
 	w->n = fr->opts->dice;
+	w->naa = (int32_t)fr->opts->aa;
+	w->vrows = fr->height * w->naa;
+	if (w->vrows > 65535)
+		return PL_ERR_ARG;   /* sub-rows are 16-bit in the edge records */
 	w->obj_first = pl_arena_array(fr->arena, (size_t)s->nobj + 1, sizeof *w->obj_first);
 	w->cn = pl_arena_array(fr->arena, s->nobj ? s->nobj : 1, sizeof *w->cn);
 	if (!w->obj_first || !w->cn)
@@ -1686,6 +2018,12 @@ static int setup(wk *w, pl_frame *fr)
 			w->kind = attr_kind((pl_shading)w->mode, patches);
 		}
 	}
+	if (w->naa > 1 && w->transp) {
+		w->aa_rgb = pl_arena_array(fr->arena, 3 * (size_t)fr->width, sizeof *w->aa_rgb);
+		w->aa_cov = pl_arena_array(fr->arena, (size_t)fr->width, sizeof *w->aa_cov);
+		if (!w->aa_rgb || !w->aa_cov)
+			return PL_ERR_NOMEM;
+	}
 	w->bw = pl_arena_array(fr->arena, ((size_t)w->n + 1) * 8, sizeof *w->bw);
 	if (!w->bw)
 		return PL_ERR_NOMEM;
@@ -1713,27 +2051,40 @@ static int run_pass(wk *w, int pass)
 	w->last_row = -1;
 	for (y = w->ys.first; y < H; y += w->ys.step) {
 		uint32_t a, b, k;
-		int coherent;
-		w->row = y;
-		if ((err = ael_advance(w, w->last_row < 0 ? 0 : y - w->last_row)))
-			return err;
-		pl_yscan_entering(&w->ys, y, &a, &b);
-		for (k = a; k < b; k++) {
-			uint32_t o, i;
-			prim_locate(w, w->ys.order[k], &o, &i);
-			err = w->sc->obj[o].mesh ? enter_face(w, o, i) : enter_patch(w, o, i);
+		int32_t sub;
+		w->prow = y;
+		pl_line_begin(fr, y);
+		for (sub = 0; sub < w->naa; sub++) {
+			int coherent;
+			w->row = y * w->naa + sub;
+			if ((err = ael_advance(w, w->last_row < 0 ? 0 : w->row - w->last_row)))
+				return err;
+			if (sub == 0) {
+				pl_yscan_entering(&w->ys, y, &a, &b);
+				for (k = a; k < b; k++) {
+					uint32_t o, i;
+					prim_locate(w, w->ys.order[k], &o, &i);
+					err = w->sc->obj[o].mesh ? enter_face(w, o, i) : enter_patch(w, o, i);
+					if (err)
+						return err;
+				}
+				if ((err = patches_row(w)))
+					return err;
+			}
+			if ((err = ael_sort(w)))
+				return err;
+			if (w->naa > 1) {
+				err = walk_row_aa(w);
+			} else {
+				coherent = w->last_row >= 0 && w->changed == 0 && w->nael > 0;
+				err = walk_row(w, coherent);
+			}
 			if (err)
 				return err;
+			w->last_row = w->row;
 		}
-		if ((err = patches_row(w)) || (err = ael_sort(w)))
-			return err;
-		coherent = w->last_row >= 0 && w->changed == 0;
-		pl_line_begin(fr, y);
-		if ((err = walk_row(w, coherent)))
-			return err;
 		if ((err = pl_line_end(fr)))
 			return err;
-		w->last_row = y;
 	}
 	return 0;
 }
