@@ -130,7 +130,7 @@ $(eval $(call cross_rule,rv32,$(CROSS_RV32),riscv64-unknown-elf))
 cross: $(BUILD)/cross-arm/libpatchline.a $(BUILD)/cross-rv32/libpatchline.a
 	@set -e; for t in arm:arm-none-eabi rv32:riscv64-unknown-elf; do \
 	  d=$${t%%:*}; p=$${t#*:}; lib=$(BUILD)/cross-$$d/libpatchline.a; \
-	  echo "== $$d ($$p) =="; $$p-size -t $$lib | tail -1 | awk '{printf "text=%s data=%s bss=%s (total)\n",$$1,$$2,$$3}'; \
+	  echo "== $$d ($$p) =="; $$p-size -t $$lib | awk 'NR>1 && $$6 != "(TOTALS)" {sub(/.*\//,"",$$6); printf "  %-22s text=%6s data=%s bss=%s\n",$$6,$$1,$$2,$$3} $$6=="(TOTALS)" {printf "text=%s data=%s bss=%s (total)\n",$$1,$$2,$$3}'; \
 	  bad=$$($$p-nm -u $$lib | awk '{print $$2}' | grep -E $(CROSS_FORBID) | sort -u || true); \
 	  if [ -n "$$bad" ]; then echo "cross: $$d references forbidden symbols:"; echo "$$bad"; exit 1; fi; \
 	done; echo "cross: OK (no floating-point helpers, no malloc/free/printf/fopen)"
@@ -188,12 +188,15 @@ USB_CFLAGS  := $(shell pkg-config --cflags libusb-1.0 2>/dev/null || echo -I/usr
 PORTS_LIBS  := $(if $(wildcard ports/gud/*.c),-lusb-1.0 -llz4) $(if $(wildcard ports/spi/*.c),-lgpiod) -lpthread
 FBDEMO      := $(BUILD)/bin/fbdemo
 FBDEMO_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/fbdemo/*.c)))
+# fbdemo takes plrender's options: its parser and built-in teapot are linked in.
+FBDEMO_PLR  := $(patsubst %.c,$(BUILD)/obj/%.o,examples/plrender/options.c examples/plrender/teapot_bpt.c)
 VM_DIR      := $(BUILD)/vm
 VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c tests/vm/gudctl.c)
 VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c tests/vm/spimodel.c $(sort $(wildcard tests/vm/t_*.c)))
 VM_BINS     := $(VM_DIR)/bin/plvm $(VM_DIR)/bin/vmhost \
                $(if $(wildcard tests/vm/plvm_usb.c),$(VM_DIR)/bin/plvm-usb) \
-               $(if $(wildcard tests/vm/gudev.c),$(VM_DIR)/bin/gudev)
+               $(if $(wildcard tests/vm/gudev.c),$(VM_DIR)/bin/gudev) \
+               $(if $(FBDEMO_OBJ),$(VM_DIR)/bin/fbdemo)
 
 .PHONY: ports vm-test vm-bins
 all: $(PORTSLIB) $(if $(FBDEMO_OBJ),$(FBDEMO))
@@ -212,7 +215,7 @@ $(PORTSLIB): $(PORTS_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(FBDEMO): $(FBDEMO_OBJ) $(PORTSLIB) $(FILELIB) $(LIB)
+$(FBDEMO): $(FBDEMO_OBJ) $(FBDEMO_PLR) $(PORTSLIB) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(SAN) $^ $(HOST_LIBS) $(PORTS_LIBS) -o $@
 
@@ -237,6 +240,10 @@ $(VM_DIR)/bin/plvm-usb: $(BUILD)/obj/tests/vm/plvm_usb.o $(VM_COMMON) $(PORTSLIB
 $(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o
 	@mkdir -p $(dir $@)
 	$(CC) -static $^ -llz4 -lpthread -lm -o $@
+
+$(VM_DIR)/bin/fbdemo: $(FBDEMO_OBJ) $(FBDEMO_PLR) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -static $^ -lpthread -lm -o $@
 
 $(VM_DIR)/bin/vmhost: $(BUILD)/obj/tests/vm/vmhost.o $(VM_COMMON) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
