@@ -135,6 +135,11 @@ static int draw_patch(cat *c, const pl_patch *parent, uint32_t id)
 		if (!behind && (maxx < 0 || maxy < 0 || minx > fr->width * PL_Q16_ONE ||
 		                miny > fr->height * PL_Q16_ONE))
 			continue;                          /* off screen */
+		if (!behind && (pl_asr64((int64_t)minx + PL_Q16_ONE / 2 - 1, 16) ==
+		                    pl_asr64((int64_t)maxx - PL_Q16_ONE / 2, 16) + 1 ||
+		                pl_asr64((int64_t)miny + PL_Q16_ONE / 2 - 1, 16) ==
+		                    pl_asr64((int64_t)maxy - PL_Q16_ONE / 2, 16) + 1))
+			continue;  /* the hull holds no pixel centre: the piece covers none */
 		if (!behind && ((maxx - minx < PL_Q16_ONE && maxy - miny < PL_Q16_ONE) ||
 		                pc->level >= PL_CATMULL_MAX_DEPTH)) {
 			pl_q16 cx[4] = { x[0], x[12], x[15], x[3] }, cy[4] = { y[0], y[12], y[15], y[3] };
