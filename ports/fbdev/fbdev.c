@@ -737,7 +737,7 @@ static int fb_line(void *ctx, int32_t y, const uint8_t *px, size_t nbytes)
 	/* 1 bpp: MSB is the leftmost pixel, both in the line and on the screen. */
 	for (x = 0; x < w; x++) {
 		uint32_t qx, qy, bit;
-		unsigned v = (px[x >> 3] >> (7u - (x & 7u))) & 1u;
+		unsigned v = ((unsigned)px[x >> 3] >> (7u - (x & 7u))) & 1u;
 		uint8_t *b;
 		pl_fbdev_rotate_xy(fb->rotate, fb->xres, fb->yres, x, (uint32_t)y, &qx, &qy);
 		bit = fb->xoffset + qx;
