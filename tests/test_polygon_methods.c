@@ -499,6 +499,165 @@ static void test_teapot(void)
 	pl_file_scene_free(&fs);
 }
 
+/* ---- antialiasing: coverage against the exact area --------------------------- */
+
+/* Fraction of pixel (px, py) inside the projected convex polygon q[n][2], by
+** 64 x 64 samples (error < 1/64 along an edge, far less on average). */
+static double area_cov(const double (*q)[2], int n, int px, int py)
+{
+	int a, b, k, in = 0;
+	for (a = 0; a < 64; a++)
+		for (b = 0; b < 64; b++) {
+			double x = px + (a + 0.5) / 64, y = py + (b + 0.5) / 64;
+			int pos = 0, neg = 0;
+			for (k = 0; k < n; k++) {
+				const double *u = q[k], *v = q[(k + 1) % n];
+				double c = (v[0] - u[0]) * (y - u[1]) - (v[1] - u[1]) * (x - u[0]);
+				pos |= c > 0;
+				neg |= c < 0;
+			}
+			in += !(pos && neg);
+		}
+	return in / 4096.0;
+}
+
+/* A white face (r = 1, lit head-on, no ambient, no highlight) on black: each
+** pixel's grey level is its coverage. */
+static double aa_error(const pl_method *m, const double *v, int n, uint32_t aa, double *mean)
+{
+	mscene ms;
+	pl_view view;
+	pl_render_opts o;
+	pl_mem mem;
+	pl_port port;
+	pl_arena arena;
+	static uint8_t px[W * H * 3];
+	rc_camera cam;
+	double q[8][2], worst = 0, sum = 0;
+	long cnt = 0;
+	int i, x, y;
+	ms_init(&ms);
+	ms_poly(&ms, n, v, 0);
+	ms_finish(&ms);
+	ms.mat[0].r[0] = ms.mat[0].r[1] = ms.mat[0].r[2] = PL_Q30_ONE;
+	ms.mat[0].ks = 0;
+	view_z(&view, 10, 40, 1, 40);
+	view.eye = pl_vec3_make(0, 0, q16(10));
+	rc_camera_from_view(&cam, &view);
+	for (i = 0; i < n; i++) {
+		double p3[3] = { ms.pos[i].x / 65536.0, ms.pos[i].y / 65536.0, ms.pos[i].z / 65536.0 };
+		rc_camera_project(&cam, p3, &q[i][0], &q[i][1], NULL);
+	}
+	pl_mem_init(&mem, px, W * 3, W, H, PL_FMT_RGB888, PL_ORDER_RASTER, &port);
+	pl_render_opts_default(&o);
+	o.method = m;
+	o.aa = aa;
+	o.shading = PL_SHADE_FLAT;
+	o.lighting.n = 1;
+	o.lighting.ambient = 0;
+	o.lighting.light[0].kind = PL_LIGHT_DIR;
+	o.lighting.light[0].v = pl_vec3_make(0, 0, PL_Q16_ONE);
+	o.lighting.light[0].rgb[0] = o.lighting.light[0].rgb[1] = o.lighting.light[0].rgb[2] = PL_Q30_ONE;
+	o.lighting.light[0].s = PL_Q16_ONE;
+	pl_arena_init(&arena, arena_buf, sizeof arena_buf);
+	if (pl_render(&ms.scene, &view, &o, &port, &arena, NULL)) {
+		ms_free(&ms);
+		return 1;
+	}
+	for (y = 0; y < H; y++)
+		for (x = 0; x < W; x++) {
+			double c = area_cov((const double (*)[2])q, n, x, y), g = px[(y * W + x) * 3 + 1] / 255.0;
+			if (c == 0 && g == 0)
+				continue;
+			if (fabs(g - c) > worst)
+				worst = fabs(g - c);
+			sum += fabs(g - c);
+			cnt++;
+		}
+	ms_free(&ms);
+	*mean = cnt ? sum / cnt : 0;
+	return worst;
+}
+
+static void test_antialias(void)
+{
+	/* a sliver 0.6 pixel wide (nearly vertical), a wedge with near-horizontal
+	** edges (slopes 1/40 and 1/25), and a thin diagonal */
+	static const double sliver[12] = { 0.013, -3, 0, 0.095, -3, 0, 0.140, 3, 0, 0.058, 3, 0 };
+	static const double wedge[9] = { -3.5, -0.3, 0, 3.5, 0.1, 0, -3.5, 0.2, 0 };
+	static const double diag[12] = { -3, -2.2, 0, -2.9, -2.3, 0, 3, 2.2, 0, 2.9, 2.3, 0 };
+	const double *shapes[3] = { sliver, wedge, diag };
+	static const int ns[3] = { 4, 3, 4 };
+	static const char *names[3] = { "sliver", "wedge", "diagonal" };
+	static const char *mnames[] = { "watkins", "zbuffer", "warnock", "nns" };
+	unsigned k, mi, aa;
+	for (mi = 0; mi < sizeof mnames / sizeof mnames[0]; mi++) {
+		const pl_method *m = pl_method_find(mnames[mi]);
+		if (!m)
+			continue;
+		for (k = 0; k < 3; k++) {
+			double e1, e16, m1, m16;
+			aa = 16;
+			e1 = aa_error(m, shapes[k], ns[k], 1, &m1);
+			e16 = aa_error(m, shapes[k], ns[k], aa, &m16);
+			printf("  aa %-8s %-8s coverage error: aa 1 max %.3f mean %.3f; aa %u max %.3f mean %.3f\n",
+			       names[k], mnames[mi], e1, m1, aa, e16, m16);
+			if (mi == 0) {
+				/* exact horizontal coverage: only the vertical sampling errs */
+				CHECK_MSG(e16 <= 1.0 / aa + 2.5 / 255 + 1.0 / 64, "%s %s: %.3f", names[k], mnames[mi], e16);
+			}
+			CHECK_MSG(m16 < m1, "%s %s: aa does not help (%.4f vs %.4f)", names[k], mnames[mi], m16, m1);
+		}
+	}
+}
+
+/* Transparency: a pane in front of an opaque face shows it through; with no
+** transmitting material the picture is the same with transparency code on. */
+static void test_transparency(void)
+{
+	mscene m;
+	pl_view v;
+	static shot a, b;
+	double back[12] = { -3, -2, -1, 3, -2, -1, 3, 2, -1, -3, 2, -1 };
+	double pane[12] = { -1.5, -1, 1, 2, -1.5, 0.5, 2, 1.5, 0.2, -1.5, 1.2, 1.3 };
+	int i, x;
+	ms_init(&m);
+	ms_poly(&m, 4, back, 1);
+	ms_poly(&m, 4, pane, 2);
+	ms_finish(&m);
+	view_z(&v, 10, 40, 1, 40);
+	for (i = 0; i < nmeth; i++) {
+		long seen = 0, px;
+		m.mat[2].transmit = 0;
+		shoot(&m.scene, &v, meth[i], PL_ORDER_RASTER, 1, &a);
+		m.mat[2].transmit = PL_Q30_ONE / 2;
+		shoot(&m.scene, &v, meth[i], PL_ORDER_RASTER, 1, &b);
+		/* where the pane covers the back face the colour changes, elsewhere not */
+		for (px = 0; px < W * H; px++) {
+			int same = memcmp(a.px + 3 * px, b.px + 3 * px, 3) == 0;
+			if (a.id[px] == 2 && !same)
+				seen++;
+			if (a.id[px] != 2)
+				CHECK_MSG(same, "%s: pixel %ld changed outside the pane", pl_method_name(meth[i]), px);
+		}
+		CHECK_MSG(seen > 500, "%s: the pane is not transparent (%ld px)", pl_method_name(meth[i]), seen);
+		/* half transparent pane over the red-less back face: red channel mixes */
+		for (x = 0; x < W * H; x++)
+			if (b.id[x] == 2 && a.id[x] == 2) {
+				CHECK(b.px[3 * x] != a.px[3 * x] || b.px[3 * x + 2] != a.px[3 * x + 2]);
+				break;
+			}
+		{
+			shot *c = &tmp;
+			shoot(&m.scene, &v, meth[i], PL_ORDER_INTERLACED, 1, c);
+			CHECK_MSG(memcmp(c->px, b.px, sizeof b.px) == 0, "%s: transparent interlaced differs",
+			          pl_method_name(meth[i]));
+		}
+	}
+	m.mat[2].transmit = 0;
+	ms_free(&m);
+}
+
 int main(void)
 {
 	find_methods();
@@ -517,5 +676,7 @@ int main(void)
 	RUN(test_edgeon);
 	RUN(test_grid);
 	RUN(test_teapot);
+	RUN(test_antialias);
+	RUN(test_transparency);
 	return pl_test_report();
 }

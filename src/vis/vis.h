@@ -42,6 +42,54 @@ int pl_fragframe_alloc(pl_frame *fr, pl_fragframe *ff);
 /* Streams the frame through the pipeline in the port's order. */
 int pl_fragframe_emit(pl_frame *fr, pl_fragframe *ff);
 
+/* ==== Buffer methods: transparency layers and supersampling ====
+** Coviak 1981, 4.2: "transparency effects can be simulated ... by partially
+** overwriting, using a transmission coefficient, in the depth buffer ... points
+** must be written into the buffer from back to front". A buffer method keeps,
+** next to its frame of opaque fragments, the PL_TLAYERS nearest transparent
+** fragments of each pixel (a bounded list, sorted nearest first; when a pixel
+** has more, the farthest are dropped), already shaded. At emission they are
+** composited back to front over the opaque surface (PL_PUT_OVER), skipping those
+** behind it. */
+#ifndef PL_TLAYERS
+#define PL_TLAYERS 4
+#endif
+
+typedef struct pl_tlayer {
+	pl_depth z;              /* PL_DEPTH_FAR: empty */
+	uint16_t id;
+	pl_c15 rgb[3];
+} pl_tlayer;
+
+typedef struct pl_tlayers {
+	pl_tlayer *px;           /* PL_TLAYERS per pixel, row-major */
+	int32_t width, height;
+} pl_tlayers;
+
+/* Whether any material of the scene transmits light. */
+int pl_scene_transparent(const pl_scene *s);
+size_t pl_tlayers_bytes(const pl_frame *fr);
+int pl_tlayers_alloc(pl_frame *fr, pl_tlayers *tl);
+void pl_tlayers_clear(pl_tlayers *tl);
+/* Keeps fragment (z, id, rgb) at pixel (x, y) if it is among the nearest. */
+void pl_tlayers_insert(pl_tlayers *tl, int32_t x, int32_t y, pl_depth z, uint16_t id,
+                       const pl_c15 rgb[3]);
+/* After pl_line_frags(fr, opaque): puts row y's layers in front of the opaque
+** fragments OVER them, back to front. */
+void pl_tlayers_emit_row(pl_frame *fr, const pl_tlayers *tl, int32_t y, const pl_fragline *opaque);
+
+/* N-sample supersampling, the antialiasing reference of the buffer methods
+** (opts->aa = N > 1): the frame is drawn N times, the image shifted by the
+** sub-pixel offsets of an N-rooks pattern (N distinct x and N distinct y
+** offsets, so near-horizontal and near-vertical edges get N levels), each
+** sample shaded and composited (transparency layers too) and averaged; one more
+** pass at the pixel centres gives the ids and depths for aux. draw(ctx) must
+** clear and fill ff (and tl, when not NULL) with the camera fr->cam as it is
+** when called. Memory: 12 bytes a pixel (colour sums) + 2 (ids) beyond the frame. */
+typedef int (*pl_ss_draw_fn)(void *ctx);
+size_t pl_ss_bytes(const pl_frame *fr);
+int pl_ss_render(pl_frame *fr, pl_fragframe *ff, pl_tlayers *tl, pl_ss_draw_fn draw, void *ctx);
+
 /* ==== The Y scan: primitives entered in scan-line order, bounded memory ====
 ** Shared by every scan-line method (Watkins over polygons and diced cells, and
 ** the patch scan-line methods over patches). Coviak 1981, 4.3: "a scan line

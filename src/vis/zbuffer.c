@@ -8,6 +8,12 @@
 ** fails the test, so an edge shared by two triangles gives each pixel to exactly
 ** one of them. Depth is interpolated linearly (window depth is affine in image
 ** space); normals, colours and (s, t) perspective-correctly.
+**
+** Transparency: fragments of transmitting materials go, shaded, into a bounded
+** list per pixel (the PL_TLAYERS nearest, vis.h) and are composited back to
+** front over the opaque surface when the row is emitted. Antialiasing (--aa N):
+** N-sample supersampling (pl_ss_render(), vis.h), the reference for the
+** scan-line method's coverage.
 */
 #include "vis.h"
 
@@ -33,6 +39,7 @@ typedef struct tri_info {
 typedef struct zbuf {
 	pl_frame *fr;
 	pl_fragframe ff;
+	pl_tlayers tl;              /* transparent fragments (tl.px NULL: none) */
 } zbuf;
 
 size_t pl_fragframe_bytes(const pl_frame *fr)
@@ -89,12 +96,50 @@ static inline int owns_edge(const tvert *a, const tvert *b)
 	return dy < 0 || (dy == 0 && dx > 0);
 }
 
+/* A transparent fragment: shaded now, kept in the pixel's bounded layer list. */
+static void write_transparent(zbuf *zb, const tri_info *ti, int32_t px, int32_t py, pl_depth z,
+                              const int32_t *attr)
+{
+	pl_c15 c[3];
+	int k;
+	if (ti->mode == PL_SHADE_FLAT) {
+		memcpy(c, ti->rgb, sizeof c);
+	} else if (ti->mode == PL_SHADE_GOURAUD) {
+		for (k = 0; k < 3; k++) {
+			int64_t v = pl_asr64(attr[A_RGB + k], 15);
+			c[k] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+		}
+	} else {
+		pl_q30 u[3];
+		pl_nvec3 n;
+		int16_t n16[3];
+		if (ti->mode == PL_SHADE_EXACT && ti->patch) {
+			if (pl_patch_normal(ti->patch, attr[A_ST], attr[A_ST + 1], &n) == 0)
+				n = pl_camera_dir_to_eye(&zb->fr->cam, n);
+			else
+				n = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+		} else {
+			pl_normalize_q30(attr[A_N], attr[A_N + 1], attr[A_N + 2], u);
+			n = (pl_nvec3){ u[0], u[1], u[2] };
+		}
+		n16[0] = q30_to_q15(n.x);
+		n16[1] = q30_to_q15(n.y);
+		n16[2] = q30_to_q15(n.z);
+		pl_shade_fragment(zb->fr, ti->mat, n16, px, py, z, c);
+	}
+	pl_tlayers_insert(&zb->tl, px, py, z, (uint16_t)ti->id, c);
+}
+
 static void write_frag(zbuf *zb, const tri_info *ti, int32_t px, int32_t py, pl_depth z,
                        const int32_t *attr)
 {
 	pl_fragline *fl = &zb->ff.row[py];
 	if (z >= fl->depth[px])
 		return;
+	if (zb->tl.px && ti->mat->transmit > 0) {
+		write_transparent(zb, ti, px, py, z, attr);
+		return;
+	}
 	fl->depth[px] = z;
 	fl->id[px] = (uint16_t)ti->id;
 	fl->lit[px] = 0;
@@ -413,26 +458,67 @@ static int draw_patches(zbuf *zb, const pl_object *o)
 	return 0;
 }
 
+/* Clears the frame (and layers) and draws the scene with the camera as it is. */
+static int zbuffer_draw(void *ctx)
+{
+	zbuf *zb = ctx;
+	pl_frame *fr = zb->fr;
+	uint32_t k;
+	int32_t y;
+	int err;
+	for (y = 0; y < fr->height; y++)
+		pl_fragline_clear(&zb->ff.row[y], fr->width);
+	if (zb->tl.px)
+		pl_tlayers_clear(&zb->tl);
+	for (k = 0; k < fr->scene->nobj; k++) {
+		const pl_object *o = &fr->scene->obj[k];
+		err = o->mesh ? draw_mesh(zb, o) : draw_patches(zb, o);
+		if (err)
+			return err;
+	}
+	return 0;
+}
+
 static int zbuffer_render(pl_frame *fr)
 {
 	zbuf zb;
 	uint32_t k;
+	int32_t i;
 	int err;
 	zb.fr = fr;
+	zb.tl.px = NULL;
 	if ((err = pl_fragframe_alloc(fr, &zb.ff)))
 		return err;
+	if (pl_scene_transparent(fr->scene) && (err = pl_tlayers_alloc(fr, &zb.tl)))
+		return err;
+	if (fr->opts->aa > 1)
+		return pl_ss_render(fr, &zb.ff, zb.tl.px ? &zb.tl : NULL, zbuffer_draw, &zb);
 	for (k = 0; k < fr->scene->nobj; k++) {
 		const pl_object *o = &fr->scene->obj[k];
 		err = o->mesh ? draw_mesh(&zb, o) : draw_patches(&zb, o);
 		if (err)
 			return err;
 	}
-	return pl_fragframe_emit(fr, &zb.ff);
+	if (!zb.tl.px)
+		return pl_fragframe_emit(fr, &zb.ff);
+	for (i = 0; i < fr->height; i++) {
+		int32_t y = pl_frame_row(fr, i);
+		pl_line_begin(fr, y);
+		pl_line_frags(fr, &zb.ff.row[y]);
+		pl_tlayers_emit_row(fr, &zb.tl, y, &zb.ff.row[y]);
+		if ((err = pl_line_end(fr)))
+			return err;
+	}
+	return 0;
 }
 
 static size_t zbuffer_arena_bytes(const pl_frame *fr)
 {
 	size_t n = pl_fragframe_bytes(fr), extra = 0;
+	if (pl_scene_transparent(fr->scene))
+		n += pl_tlayers_bytes(fr);
+	if (fr->opts->aa > 1)
+		n += pl_ss_bytes(fr);
 	uint32_t k;
 	for (k = 0; k < fr->scene->nobj; k++) {
 		const pl_object *o = &fr->scene->obj[k];
