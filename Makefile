@@ -253,7 +253,7 @@ vm-bins: $(VM_BINS)
 
 # Boots Debian's kernel in QEMU (TCG) and tests every port against real drivers;
 # ends with "vm-test: fbdev=... v4l2=... usb=... gpio=... spi=..." (see tests/vm/).
-vm-test: $(VM_BINS)
+vm-test: $(VM_BINS) $(BUILD)/bin/plrender
 	@bash tests/vm/run.sh $(BUILD)
 
 # ---- firmware (issue 6) ---------------------------------------------------------

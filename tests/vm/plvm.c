@@ -19,6 +19,7 @@ static const struct { const char *name; int (*fn)(int, char **); } cmds[] = {
 	{ "gud-kernel", plvm_gud_kernel },
 	{ "gpio", plvm_gpio },
 	{ "spi", plvm_spi },
+	{ "fbdemo", plvm_fbdemo },
 };
 
 int main(int argc, char **argv)

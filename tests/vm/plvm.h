@@ -9,5 +9,6 @@ int plvm_v4l2(int argc, char **argv);
 int plvm_gud_kernel(int argc, char **argv);
 int plvm_gpio(int argc, char **argv);
 int plvm_spi(int argc, char **argv);
+int plvm_fbdemo(int argc, char **argv);
 
 #endif

@@ -54,7 +54,7 @@ boot() {   # boot PHASE EXTRA-APPEND
 		-chardev socket,id=hs,path="$sock/hs",server=on,wait=off -serial chardev:hs \
 		-qmp unix:"$sock/qmp",server=on,wait=off >"$VM/run/qemu-$phase.log" 2>&1 &
 	qpid=$!
-	PL_VM_DATA="$HERE/../data" "$VM/bin/vmhost" "$sock/hs" "$sock/qmp" "$VM/run" "$RES" "$TIMEOUT" \
+	PL_VM_DATA="$HERE/../data" PL_VM_PLRENDER="$BUILD/bin/plrender" "$VM/bin/vmhost" "$sock/hs" "$sock/qmp" "$VM/run" "$RES" "$TIMEOUT" \
 		> "$VM/run/host-$phase.log" 2>&1 &
 	hpid=$!
 	wait $qpid
@@ -67,7 +67,7 @@ boot() {   # boot PHASE EXTRA-APPEND
 
 for ph in $PHASES; do
 	case $ph in
-	main) boot main "vga=0x315" ;;
+	main) boot main "vga=0x315 video=Virtual-1:800x600" ;;
 	fb16) boot fb16 "vga=0x317" ;;
 	*) echo "vm-test: unknown phase $ph" >&2 ;;
 	esac

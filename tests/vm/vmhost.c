@@ -24,6 +24,7 @@
 #include <unistd.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include "patchline.h"
 #include "frames.h"
 
@@ -189,6 +190,49 @@ static void place(int rot, int sw, int sh, int x, int y, int *px, int *py)
 	}
 }
 
+/* "plrender:A+B+C": the host's own plrender writes the reference, at the shot's
+** size and format (its PPM is the frame unpacked to 8-bit RGB). */
+static int plrender_ref(const char *spec, const char *fmtname, int w, int h, unsigned char *exp,
+                        const char *name)
+{
+	char args[256], size[32], out[512], *argv[48], *tok, *save = NULL;
+	const char *bin = getenv("PL_VM_PLRENDER");
+	int n = 0, st = -1, pw = 0, ph = 0;
+	unsigned char *rgb;
+	pid_t pid;
+
+	if (!bin)
+		return -1;
+	snprintf(args, sizeof args, "%s", spec + 9);
+	snprintf(size, sizeof size, "%dx%d", w, h);
+	snprintf(out, sizeof out, "%s/%s-plrender.ppm", outdir, name);
+	argv[n++] = (char *)(uintptr_t)bin;
+	for (tok = strtok_r(args, "+", &save); tok && n < 40; tok = strtok_r(NULL, "+", &save))
+		argv[n++] = tok;
+	argv[n++] = (char *)(uintptr_t)"--size"; argv[n++] = size;
+	argv[n++] = (char *)(uintptr_t)"--format"; argv[n++] = (char *)(uintptr_t)fmtname;
+	argv[n++] = (char *)(uintptr_t)"--no-progress";
+	argv[n++] = (char *)(uintptr_t)"-o"; argv[n++] = out;
+	argv[n] = NULL;
+	pid = fork();
+	if (pid == 0) {
+		execv(bin, argv);
+		_exit(127);
+	}
+	if (pid < 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+		printf("vmhost: %s: plrender failed (status %d)\n", name, st);
+		return -1;
+	}
+	rgb = load_ppm(out, &pw, &ph);
+	if (!rgb || pw != w || ph != h) {
+		free(rgb);
+		return -1;
+	}
+	memcpy(exp, rgb, (size_t)w * (size_t)h * 3);
+	free(rgb);
+	return 0;
+}
+
 static void shot(char *args)
 {
 	char port[32], name[64], fmtname[32], spec[256], path[512], msg[256];
@@ -208,14 +252,22 @@ static void shot(char *args)
 	lb = pl_format_line_bytes(fmt, w);
 	img = calloc((size_t)h, lb);
 	exp = malloc((size_t)w * (size_t)h * 3);
-	if (!img || !exp || vm_frame_image(spec, fmt, w, h, img, lb, msg, sizeof msg) != 0) {
+	msg[0] = '\0';
+	if (img && exp && strncmp(spec, "plrender:", 9) == 0) {
+		if (plrender_ref(spec, fmtname, w, h, exp, name) != 0) {
+			say("OK FAIL no reference");
+			note(port, 0);
+			free(img); free(exp);
+			return;
+		}
+	} else if (!img || !exp || vm_frame_image(spec, fmt, w, h, img, lb, msg, sizeof msg) != 0) {
 		printf("vmhost: %s: reference render failed: %s\n", name, msg);
 		say("OK FAIL no reference");
 		note(port, 0);
 		free(img); free(exp);
 		return;
 	}
-	{
+	if (strncmp(spec, "plrender:", 9) != 0) {
 		int y;
 		for (y = 0; y < h; y++)
 			pl_pixel_unpack_line(fmt, w, img + (size_t)y * lb, exp + (size_t)y * (size_t)w * 3);
