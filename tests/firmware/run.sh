@@ -156,6 +156,19 @@ core_text() {
 		END { print s + 0 }' "$1" 2>/dev/null || echo 0
 }
 
+# modules MAP: flash bytes (.text + .rodata) per linked object, largest first
+modules() {
+	awk '
+		function hex(x,  i, v) { x = tolower(x); sub(/^0x/, "", x); v = 0
+			for (i = 1; i <= length(x); i++) v = v * 16 + index("0123456789abcdef", substr(x, i, 1)) - 1
+			return v }
+		/^Linker script and memory map/ { on = 1 }
+		on && /^ \.(text|rodata)/ {
+			if (NF == 1) { getline nxt; $0 = $0 " " nxt }
+			o = $4; sub(/^.*\//, "", o); sub(/\)$/, "", o); s[o] += hex($3) }
+		END { for (k in s) printf "%8d %s\n", s[k], k }' "$1" | sort -rn
+}
+
 # ---- running an image under semihosting ------------------------------------------
 # run_semi TAG QEMU-ARGS...: runs in $dir/run, leaves fw.log and insn.txt.
 run_semi() {
@@ -224,6 +237,7 @@ for method in $METHODS; do
 			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
 			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
 			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext" >> "$SUMMARY"
+			modules "$dir/fw.map" > "$dir/modules.txt"
 			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 > "$dir/profile.txt" 2>/dev/null &&
 				[ $target = m3 ] && echo "firmware: $tag: profile (whole run, by function) in $dir/profile.txt: $(head -3 "$dir/profile.txt" | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $3, $2 }')"
 		fi
