@@ -36,7 +36,7 @@ final() {   # final RESULTS-FILE
 
 mkdir -p "$VM/run"
 RES=$VM/run/results
-rm -f "$RES" "$VM"/run/*.ppm "$VM"/run/*.log
+rm -f "$RES" "$RES".* "$VM"/run/*.ppm "$VM"/run/*.log
 
 "$HERE/prepare.sh" "$VM" || final "$RES"
 "$HERE/initramfs.sh" "$VM" "$VM/bin" || final "$RES"
@@ -54,22 +54,31 @@ boot() {   # boot PHASE EXTRA-APPEND
 		-chardev socket,id=hs,path="$sock/hs",server=on,wait=off -serial chardev:hs \
 		-qmp unix:"$sock/qmp",server=on,wait=off >"$VM/run/qemu-$phase.log" 2>&1 &
 	qpid=$!
-	PL_VM_DATA="$HERE/../data" PL_VM_PLRENDER="$BUILD/bin/plrender" "$VM/bin/vmhost" "$sock/hs" "$sock/qmp" "$VM/run" "$RES" "$TIMEOUT" \
+	PL_VM_DATA="$HERE/../data" PL_VM_PLRENDER="$BUILD/bin/plrender" "$VM/bin/vmhost" "$sock/hs" "$sock/qmp" "$VM/run" "$RES.$phase" "$TIMEOUT" \
 		> "$VM/run/host-$phase.log" 2>&1 &
 	hpid=$!
 	wait $qpid
 	local qrc=$?
 	wait $hpid
-	[ $qrc -eq 0 ] || echo "vm-run FAIL 0 1 (qemu phase $phase exited $qrc)" >> "$RES"
-	grep -h '^vmhost: \(screen\|RESULT\)\|FAIL' "$VM/run/host-$phase.log" >&2
+	[ $qrc -eq 0 ] || echo "vm-run FAIL 0 1 (qemu phase $phase exited $qrc)" >> "$RES.$phase"
 	rm -rf "$sock"
 }
 
+# The phases boot in parallel (PL_VM_PARALLEL=0: one after the other); each
+# has its own sockets, logs and results file.
+pids=""
 for ph in $PHASES; do
 	case $ph in
-	main) boot main "vga=0x315 video=Virtual-1:800x600" ;;
-	fb16) boot fb16 "vga=0x317" ;;
-	*) echo "vm-test: unknown phase $ph" >&2 ;;
+	main) args="vga=0x315 video=Virtual-1:800x600" ;;
+	fb16) args="vga=0x317" ;;
+	*) echo "vm-test: unknown phase $ph" >&2; echo "vm-run FAIL 0 1" >> "$RES.bad"; continue ;;
 	esac
+	if [ "${PL_VM_PARALLEL:-1}" = 1 ]; then boot $ph "$args" & pids="$pids $!"; else boot $ph "$args"; fi
 done
+for p in $pids; do wait $p; done
+for ph in $PHASES; do
+	grep -h '^vmhost: \(screen\|RESULT\)\|FAIL' "$VM/run/host-$ph.log" >&2
+	cat "$RES.$ph" >> "$RES" 2>/dev/null || echo "vm-run FAIL 0 1 (no results from phase $ph)" >> "$RES"
+done
+[ -f "$RES.bad" ] && cat "$RES.bad" >> "$RES"
 final "$RES"
