@@ -200,6 +200,10 @@ check_frames() {
 		est=$(echo "$ticks" | awk 'NF == 2 && $2 > 0 { printf "%.0f\n", $1 * $2 }')
 		if [ -f "$got" ] && cmp -s "$ref" "$got"; then v=BITEXACT; else v=DIFFERS; res=1; fi
 		printf 'firmware: %-18s %-10s %-8s insn/frame=%s (counter: %s)\n' "$tag" "$order" "$v" "$insn" "${est:-?}"
+		if [ $v = DIFFERS ]; then
+			grep "tag=$tag-$order " "$dir/run/fw.log" | sed 's/^/firmware:   image: /'
+			if [ -f "$got" ]; then cmp "$ref" "$got" 2>&1 | head -1 | sed 's/^/firmware:   /'; else echo "firmware:   no frame file $got"; fi
+		fi
 		echo "$tag $order $v $insn" >> "$SUMMARY"
 		k=$((k + 1))
 	done
