@@ -60,7 +60,7 @@ main)
 	unbind_fbcon
 	fb=$(fb_named bochs) || fb=/dev/fb0
 	run fbdev fbdev-screen bochs32 $fb xrgb8888
-	run fbdev fbdemo $fb
+	run fbdev fbdemo bochs32 $fb
 
 	t "vfb"
 	load vfb vfb_enable=1 videomemorysize=8388608 || plvm say "RESULT fbdev FAIL insmod vfb"
@@ -115,7 +115,7 @@ fb16)
 	unbind_fbcon
 	t "vesafb 16 bpp"
 	run fbdev fbdev-screen vesa16 /dev/fb0 rgb565
-	run fbdev fbdemo /dev/fb0
+	run fbdev fbdemo vesa16 /dev/fb0
 	;;
 *)
 	plvm say "LOG unknown phase '$phase'"

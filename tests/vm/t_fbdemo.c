@@ -1,5 +1,5 @@
 /* examples/fbdemo on a real frame buffer:
-**   fbdemo DEVICE
+**   fbdemo TAG DEVICE   (TAG names the screendumps)
 ** With --spin 0 the screen must show exactly the frame the host's plrender writes
 ** for the same options (QEMU screendump against plrender's picture); frames per
 ** second are printed; SIGTERM stops it with the console back in text mode; a
@@ -81,11 +81,14 @@ int plvm_fbdemo(int argc, char **argv)
 	static char err[8192];
 	pl_fbdev fb;
 	pl_fbdev_config c;
-	char fmt[16];
+	char fmt[16], name[64];
+	const char *tag;
 	int rc;
 
-	if (argc < 2)
+	if (argc < 3)
 		return 2;
+	tag = argv[1];
+	argv++;
 	pl_fbdev_config_default(&c);
 	c.device = argv[1];
 	c.console = PL_FBDEV_OFF;
@@ -97,14 +100,16 @@ int plvm_fbdemo(int argc, char **argv)
 		const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "400x300", "teapot", NULL };
 		rc = run_fbdemo(a, 0, err, sizeof err);
 		vm_check(rc == 0, "fbdemo teapot 400x300, one frame: status %d", rc);
-		vm_shot("fbdemo-teapot", fmt, 400, 300, 0, "plrender:teapot");
+		snprintf(name, sizeof name, "%s-fbdemo-teapot", tag);
+		vm_shot(name, fmt, 400, 300, 0, "plrender:teapot");
 	}
 	{
 		const char *a[] = { "--fb", argv[1], "--frames", "2", "--spin", "0", "--size", "300x400", "--rotate", "90",
 		                    "--order", "interlaced", "--shade", "phong", "--algo", "zbuffer", NULL };
 		rc = run_fbdemo(a, 0, err, sizeof err);
 		vm_check(rc == 0, "fbdemo turned 90, interlaced, phong, zbuffer: status %d", rc);
-		vm_shot("fbdemo-rot90-interlaced-phong", fmt, 300, 400, 90,
+		snprintf(name, sizeof name, "%s-fbdemo-rot90-interlaced-phong", tag);
+		vm_shot(name, fmt, 300, 400, 90,
 		        "plrender:teapot+--order+interlaced+--shade+phong+--algo+zbuffer");
 	}
 	{
