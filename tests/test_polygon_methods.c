@@ -589,7 +589,8 @@ static void test_antialias(void)
 	const double *shapes[3] = { sliver, wedge, diag };
 	static const int ns[3] = { 4, 3, 4 };
 	static const char *names[3] = { "sliver", "wedge", "diagonal" };
-	static const char *mnames[] = { "watkins", "zbuffer", "warnock", "nns" };
+	/* Warnock resolves pixel centres only (no --aa) */
+	static const char *mnames[] = { "watkins", "zbuffer", "nns" };
 	unsigned k, mi, aa;
 	for (mi = 0; mi < sizeof mnames / sizeof mnames[0]; mi++) {
 		const pl_method *m = pl_method_find(mnames[mi]);
@@ -628,6 +629,8 @@ static void test_transparency(void)
 	view_z(&v, 10, 40, 1, 40);
 	for (i = 0; i < nmeth; i++) {
 		long seen = 0, px;
+		if (meth[i] == pl_method_find("warnock"))
+			continue;   /* Warnock draws opaque faces only */
 		m.mat[2].transmit = 0;
 		shoot(&m.scene, &v, meth[i], PL_ORDER_RASTER, 1, &a);
 		m.mat[2].transmit = PL_Q30_ONE / 2;

@@ -38,6 +38,7 @@ typedef struct pl_method pl_method;         /* a visible-surface method */
 extern const pl_method pl_method_zbuffer;   /* z-buffer over polygons (patches diced) */
 extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
 extern const pl_method pl_method_watkins;   /* Watkins scan line over polygons (patches diced), streaming */
+extern const pl_method pl_method_warnock;   /* Warnock window subdivision (--band K: streamed bands) */
 
 /* The method called `name` ("zbuffer", "catmull", ...), or NULL. */
 const pl_method *pl_method_find(const char *name);

@@ -139,6 +139,9 @@ typedef struct wk {
 	uint16_t *ord;
 	int mode;                   /* and its shading mode */
 	uint32_t patches;           /* active patch list */
+	int warnock;                /* Warnock: triangles instead of edges */
+	uint32_t tris;              /* Warnock: the band's triangles (list) */
+	int32_t band_lo;            /* Warnock: first row of the band */
 	int32_t row;                /* sub-row being scanned (aa per row; = the row when aa is 1) */
 	int32_t prow;               /* the row (of the image) it belongs to */
 	int32_t naa;                /* sub-rows per row: opts->aa */
@@ -527,6 +530,40 @@ static void patch_flat_colour(wk *w, const finfo *fi, const wvert *v0, const wve
 /* Adds the fan v[0], v[i], v[i + 1] of a convex polygon (m >= 3 projected
 ** vertices): one face per triangle with area, boundary edges with one face, the
 ** diagonals v[0]-v[i] shared by their two triangles. */
+/* Warnock's triangles: the face and the projected corners. */
+typedef struct wtri {
+	uint16_t face, next;
+	int16_t last, pad;
+	pl_q16 x[3], y[3];
+} wtri;
+
+static int add_tri(wk *w, uint32_t fh, const wvert *a, const wvert *b, const wvert *c)
+{
+	pl_q16 ylo = a->y, yhi = a->y;
+	int32_t r0, r1;
+	uint32_t h;
+	wtri *t;
+	ylo = b->y < ylo ? b->y : ylo;
+	ylo = c->y < ylo ? c->y : ylo;
+	yhi = b->y > yhi ? b->y : yhi;
+	yhi = c->y > yhi ? c->y : yhi;
+	r0 = sub_first(w, ylo);
+	r1 = sub_first(w, yhi) - 1;
+	if (r1 < r0 || r1 < w->band_lo || r0 >= w->fr->height)
+		return 0;
+	if (!(h = pl_pool_alloc(&w->pool, sizeof(wtri))))
+		return PL_ERR_NOMEM;
+	t = pl_pool_ptr(&w->pool, h);
+	t->face = (uint16_t)fh;
+	t->last = (int16_t)(r1 >= w->fr->height ? w->fr->height - 1 : r1);
+	t->x[0] = a->x; t->x[1] = b->x; t->x[2] = c->x;
+	t->y[0] = a->y; t->y[1] = b->y; t->y[2] = c->y;
+	t->next = (uint16_t)w->tris;
+	w->tris = h;
+	FACE(w, fh)->refs++;
+	return 0;
+}
+
 static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 {
 	uint32_t fh[PL_MAX_POLY_VERTS];
@@ -558,6 +595,15 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 			face_const(f, c);
 		}
 		fh[i] = h;
+	}
+	if (w->warnock) {
+		for (i = 1; i + 1 < m; i++)
+			if (fh[i] && (err = add_tri(w, fh[i], &v[0], &v[i], &v[i + 1])))
+				return err;
+		for (i = 1; i + 1 < m; i++)
+			if (fh[i] && FACE(w, fh[i])->refs == 0)
+				pl_pool_free(&w->pool, fh[i], sizeof(wface));
+		return 0;
 	}
 	/* boundary edges: (v0, v1) of triangle 1, (v[i], v[i+1]) of triangle i,
 	** (v[m-1], v0) of triangle m-2 */
@@ -1032,7 +1078,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 					r1 = row_last(w, (int64_t)hi + 256);
 					if (r0 < 0) r0 = 0;
 					if (r1 >= H) r1 = H - 1;
-					if (r1 < r0 || r1 < w->prow) {
+					if (r1 < r0 || r1 < w->band_lo) {
 						cy0[i * n + j] = -1;
 						continue;
 					}
@@ -1972,6 +2018,314 @@ static int walk_row(wk *w, int coherent)
 	return 0;
 }
 
+/* ---- Warnock (Coviak 1981, 4.1) ------------------------------------------
+** Window subdivision over a band of K rows (the whole frame when opts->band is
+** 0): a window is blank (no face left), homogeneous (a surrounder in front of
+** every other face left at the window's four corner pixel centres: depth is
+** affine, so it is in front at every pixel centre between them), or split into
+** four; a one-pixel window takes the face nearest at its centre. Each sub-window
+** is tested only against the faces its parent passed down (those not disjoint
+** from it). Faces come from the Y scan: a band enters the primitives that start
+** by its last row and frees the triangles that ended before its first, so with
+** --band the memory is the band's faces plus a K-row buffer of face handles, and
+** rows leave in order through the same pipeline. Interlaced: the bands are made
+** of one field's rows. */
+
+/* Inside test of pixel centre (X, Y) (Q16) against triangle t: edge functions at
+** 1/256 pixel; a centre on an edge belongs to the triangle for which the edge
+** runs up or right (the other triangle of a shared edge sees it run the other
+** way), so shared edges give every centre to one triangle. */
+static int tri_inside(const wtri *t, int64_t X, int64_t Y)
+{
+	int64_t x[3], y[3], px = pl_rshr64(X, 8), py = pl_rshr64(Y, 8), area;
+	int k, flip;
+	for (k = 0; k < 3; k++) {
+		x[k] = pl_rshr64(t->x[k], 8);
+		y[k] = pl_rshr64(t->y[k], 8);
+	}
+	area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+	if (area == 0)
+		return 0;
+	flip = area < 0;
+	for (k = 0; k < 3; k++) {
+		int a = k, b = (k + 1) % 3;
+		int64_t dx = x[b] - x[a], dy = y[b] - y[a], e;
+		if (flip) {
+			dx = -dx;
+			dy = -dy;
+		}
+		e = dx * (py - y[flip ? b : a]) - dy * (px - x[flip ? b : a]);
+		if (e < 0 || (e == 0 && !(dy < 0 || (dy == 0 && dx > 0))))
+			return 0;
+	}
+	return 1;
+}
+
+/* 0 disjoint from the window's pixel centres, 1 intersecting, 2 surrounding. */
+static int tri_classify(const wtri *t, const int64_t cx[2], const int64_t cy[2])
+{
+	int64_t xmin = t->x[0], xmax = t->x[0], ymin = t->y[0], ymax = t->y[0];
+	int k, in = 0;
+	for (k = 1; k < 3; k++) {
+		xmin = t->x[k] < xmin ? t->x[k] : xmin;
+		xmax = t->x[k] > xmax ? t->x[k] : xmax;
+		ymin = t->y[k] < ymin ? t->y[k] : ymin;
+		ymax = t->y[k] > ymax ? t->y[k] : ymax;
+	}
+	if (xmax < cx[0] || xmin > cx[1] || ymax < cy[0] || ymin > cy[1])
+		return 0;
+	for (k = 0; k < 4; k++)
+		in += tri_inside(t, cx[k & 1], cy[k >> 1]);
+	if (in == 4)
+		return 2;
+	if (in == 0) {
+		/* a separating edge: all four corners strictly outside one edge line */
+		int64_t x[3], y[3], area;
+		int e;
+		for (k = 0; k < 3; k++) {
+			x[k] = pl_rshr64(t->x[k], 8);
+			y[k] = pl_rshr64(t->y[k], 8);
+		}
+		area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+		if (area == 0)
+			return 0;
+		for (e = 0; e < 3; e++) {
+			int a = e, b = (e + 1) % 3, out = 0;
+			for (k = 0; k < 4; k++) {
+				int64_t px = pl_rshr64(cx[k & 1], 8), py = pl_rshr64(cy[k >> 1], 8);
+				int64_t v = (x[b] - x[a]) * (py - y[a]) - (y[b] - y[a]) * (px - x[a]);
+				out += area > 0 ? v < 0 : v > 0;
+			}
+			if (out == 4)
+				return 0;
+		}
+	}
+	return 1;
+}
+
+typedef struct wband {
+	uint16_t *buf;              /* K rows of face handles */
+	int32_t rows;               /* rows in this band */
+	int32_t first, step, b0;    /* band row i is image row first + step * (b0 + i) */
+} wband;
+
+static void band_fill(const wk *w, wband *b, int32_t x0, int32_t i0, int32_t x1, int32_t i1,
+                      uint32_t fh)
+{
+	int32_t i, x;
+	for (i = i0; i < i1; i++)
+		for (x = x0; x < x1; x++)
+			b->buf[(size_t)i * (size_t)w->fr->width + (size_t)x] = (uint16_t)fh;
+}
+
+/* depth of face fh at pixel (x, image row y) */
+static inline int64_t depth_px(const wk *w, uint32_t fh, int32_t x, int32_t y)
+{
+	const wface *f = FACE(w, fh);
+	return face_depth(f, x, y - f->yr);
+}
+
+static int front_px(const wk *w, uint32_t a, uint32_t b, int32_t x, int32_t y)
+{
+	int64_t da = depth_px(w, a, x, y), db = depth_px(w, b, x, y);
+	return da < db || (da == db && face_key(FACE(w, a)) < face_key(FACE(w, b)));
+}
+
+static int window(wk *w, wband *b, int32_t x0, int32_t i0, int32_t x1, int32_t i1,
+                  const uint16_t *list, uint32_t n)
+{
+	pl_arena *ar = w->fr->arena;
+	size_t mark = pl_arena_mark(ar);
+	int32_t ya = b->first + b->step * (b->b0 + i0), yb = b->first + b->step * (b->b0 + i1 - 1);
+	int64_t cx[2], cy[2];
+	uint16_t *mine;
+	uint32_t k, m = 0, nsur = 0, crit = 0;
+	int err = 0;
+	cx[0] = (int64_t)x0 * PL_Q16_ONE + PL_Q16_ONE / 2;
+	cx[1] = (int64_t)(x1 - 1) * PL_Q16_ONE + PL_Q16_ONE / 2;
+	cy[0] = (int64_t)ya * PL_Q16_ONE + PL_Q16_ONE / 2;
+	cy[1] = (int64_t)yb * PL_Q16_ONE + PL_Q16_ONE / 2;
+	if (!(mine = pl_arena_array(ar, n ? n : 1, sizeof *mine)))
+		return PL_ERR_NOMEM;
+	/* the faces passed down that this window still sees; the nearest surrounder */
+	for (k = 0; k < n; k++) {
+		const wtri *t = pl_pool_ptr(&w->pool, list[k]);
+		int c = tri_classify(t, cx, cy);
+		if (!c)
+			continue;
+		mine[m++] = list[k];
+		if (c == 2) {
+			nsur++;
+			if (!crit || front_px(w, t->face, ((const wtri *)pl_pool_ptr(&w->pool, crit))->face, x0, ya))
+				crit = list[k];
+		}
+	}
+	if (m == 0) {
+		band_fill(w, b, x0, i0, x1, i1, 0);           /* blank: background */
+		goto out;
+	}
+	if (x1 - x0 == 1 && i1 - i0 == 1) {
+		/* a pixel: the nearest face whose triangle holds its centre */
+		uint32_t best = 0;
+		for (k = 0; k < m; k++) {
+			const wtri *t = pl_pool_ptr(&w->pool, mine[k]);
+			if (tri_inside(t, cx[0], cy[0]) && (!best || front_px(w, t->face, best, x0, ya)))
+				best = t->face;
+		}
+		band_fill(w, b, x0, i0, x1, i1, best);
+		goto out;
+	}
+	if (nsur) {
+		/* the critical surrounder against every other face at the four corners */
+		uint32_t cf = ((const wtri *)pl_pool_ptr(&w->pool, crit))->face;
+		int ok = 1;
+		for (k = 0; k < m && ok; k++) {
+			uint32_t f = ((const wtri *)pl_pool_ptr(&w->pool, mine[k]))->face;
+			int c;
+			if (mine[k] == crit)
+				continue;
+			for (c = 0; c < 4 && ok; c++)
+				ok = front_px(w, cf, f, c & 1 ? x1 - 1 : x0, c >> 1 ? yb : ya);
+		}
+		if (ok) {
+			band_fill(w, b, x0, i0, x1, i1, cf);
+			goto out;
+		}
+	}
+	{
+		/* four sub-windows (two when one side is a single pixel) */
+		int32_t xm = x1 - x0 > 1 ? (x0 + x1) / 2 : x1, im = i1 - i0 > 1 ? (i0 + i1) / 2 : i1;
+		if ((err = window(w, b, x0, i0, xm, im, mine, m)))
+			goto out;
+		if (xm < x1 && (err = window(w, b, xm, i0, x1, im, mine, m)))
+			goto out;
+		if (im < i1 && (err = window(w, b, x0, im, xm, i1, mine, m)))
+			goto out;
+		if (xm < x1 && im < i1 && (err = window(w, b, xm, im, x1, i1, mine, m)))
+			goto out;
+	}
+out:
+	pl_arena_release(ar, mark);
+	return err;
+}
+
+static int warnock_pass(wk *w, int pass, uint16_t *buf, int32_t K)
+{
+	pl_frame *fr = w->fr;
+	int32_t nrows, b0, W = fr->width;
+	int err;
+	pl_yscan_pass(&w->ys, pass);
+	pl_pool_reset(&w->pool);
+	w->patches = 0;
+	w->tris = 0;
+	nrows = (fr->height - w->ys.first + w->ys.step - 1) / w->ys.step;
+	for (b0 = 0; b0 < nrows; b0 += K) {
+		wband b;
+		uint32_t a, e, k, h, prev, n = 0;
+		uint16_t *list;
+		int32_t i, ylast;
+		size_t mark;
+		b.buf = buf;
+		b.rows = nrows - b0 < K ? nrows - b0 : K;
+		b.first = w->ys.first;
+		b.step = w->ys.step;
+		b.b0 = b0;
+		w->band_lo = b.first + b.step * b0;
+		ylast = b.first + b.step * (b0 + b.rows - 1);
+		/* retire the triangles that ended before the band */
+		for (prev = 0, h = w->tris; h;) {
+			wtri *t = pl_pool_ptr(&w->pool, h);
+			uint32_t nx = t->next;
+			if (t->last < w->band_lo) {
+				if (prev)
+					((wtri *)pl_pool_ptr(&w->pool, prev))->next = (uint16_t)nx;
+				else
+					w->tris = nx;
+				free_face_ref(w, t->face);
+				pl_pool_free(&w->pool, h, sizeof(wtri));
+			} else {
+				prev = h;
+			}
+			h = nx;
+		}
+		/* enter what starts by the band's last row */
+		w->row = w->prow = ylast;
+		pl_yscan_entering(&w->ys, ylast, &a, &e);
+		for (k = a; k < e; k++) {
+			uint32_t o, i2;
+			prim_locate(w, w->ys.order[k], &o, &i2);
+			err = w->sc->obj[o].mesh ? enter_face(w, o, i2) : enter_patch(w, o, i2);
+			if (err)
+				return err;
+		}
+		if ((err = patches_row(w)))
+			return err;
+		mark = pl_arena_mark(fr->arena);
+		for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
+			n++;
+		if (!(list = pl_arena_array(fr->arena, n ? n : 1, sizeof *list)))
+			return PL_ERR_NOMEM;
+		n = 0;
+		for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
+			list[n++] = (uint16_t)h;
+		err = window(w, &b, 0, 0, W, b.rows, list, n);
+		pl_arena_release(fr->arena, mark);
+		if (err)
+			return err;
+		for (i = 0; i < b.rows; i++) {
+			int32_t y = b.first + b.step * (b0 + i), x = 0;
+			const uint16_t *r = buf + (size_t)i * (size_t)W;
+			w->row = w->prow = y;
+			pl_line_begin(fr, y);
+			while (x < W) {
+				int32_t x1 = x + 1;
+				while (x1 < W && r[x1] == r[x])
+					x1++;
+				if (r[x])
+					emit(w, r[x], x, x1);
+				x = x1;
+			}
+			if ((err = pl_line_end(fr)))
+				return err;
+		}
+	}
+	return 0;
+}
+
+static int setup(wk *w, pl_frame *fr);
+
+static int warnock_render(pl_frame *fr)
+{
+	wk w;
+	int p, err;
+	int32_t K;
+	uint16_t *buf;
+	pl_render_opts o = *fr->opts;
+	const pl_render_opts *saved = fr->opts;
+	/* Warnock resolves pixel centres: no sub-rows */
+	o.aa = 1;
+	fr->opts = &o;
+	err = setup(&w, fr);
+	fr->opts = saved;
+	if (err)
+		return err;
+	w.warnock = 1;
+	K = fr->opts->band ? (int32_t)fr->opts->band : fr->height;
+	if (K > fr->height)
+		K = fr->height;
+	/* the band buffer goes below the pool */
+	pl_pool_reset(&w.pool);
+	if (!(buf = pl_arena_array(fr->arena, (size_t)K * (size_t)fr->width, sizeof *buf)))
+		return PL_ERR_NOMEM;
+	if (fr->stats && !fr->opts->band)
+		fr->stats->framebuffer += (size_t)K * (size_t)fr->width * sizeof *buf;
+	pl_pool_init(&w.pool, fr->arena);
+	for (p = 0; p < w.ys.npasses; p++)
+		if ((err = warnock_pass(&w, p, buf, K)))
+			return err;
+	return 0;
+}
+
 /* ---- the frame ----------------------------------------------------------- */
 
 static int setup(wk *w, pl_frame *fr)
@@ -2052,7 +2406,7 @@ static int run_pass(wk *w, int pass)
 	for (y = w->ys.first; y < H; y += w->ys.step) {
 		uint32_t a, b, k;
 		int32_t sub;
-		w->prow = y;
+		w->prow = w->band_lo = y;
 		pl_line_begin(fr, y);
 		for (sub = 0; sub < w->naa; sub++) {
 			int coherent;
@@ -2143,4 +2497,22 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 
 const pl_method pl_method_watkins = {
 	"watkins", PL_M_MESHES | PL_M_STREAMS, watkins_render, watkins_arena_bytes
+};
+
+/* Warnock: the bound of Watkins (faces at 80 bytes instead of edges) plus the
+** band buffer and the window lists (at most 2 log2(W K) + 2 levels of the band's
+** faces). */
+static size_t warnock_arena_bytes(const pl_frame *fr)
+{
+	uint32_t K = fr->opts->band ? fr->opts->band : (uint32_t)fr->height, lv = 2, v;
+	size_t b = watkins_arena_bytes(fr);
+	if (K > (uint32_t)fr->height)
+		K = (uint32_t)fr->height;
+	for (v = (uint32_t)fr->width * K; v > 1; v >>= 1)
+		lv++;
+	return 2 * b + (size_t)K * (size_t)fr->width * sizeof(uint16_t) + lv * (b / 16 + PL_ARENA_ALIGN);
+}
+
+const pl_method pl_method_warnock = {
+	"warnock", PL_M_MESHES, warnock_render, warnock_arena_bytes
 };
