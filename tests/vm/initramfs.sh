@@ -17,6 +17,7 @@ KREL=$(cat "$VM/kernel-release")
 K=$VM/kernel/lib/modules/$KREL
 R=$VM/root
 
+MODINFO=$(command -v modinfo || echo /sbin/modinfo)
 die() { printf 'vm-initramfs: error: %s\n' "$*" >&2; exit 1; }
 
 rm -rf "$R"
@@ -46,7 +47,7 @@ DEP=$VM/modules.dep.all
 cp "$K/modules.dep" "$DEP"
 for ko in "$VM"/mod/*/*.ko; do
 	printf '%s:' "$ko"
-	for d in $(modinfo -F depends "$ko" | tr ',' ' '); do
+	for d in $("$MODINFO" -F depends "$ko" | tr ',' ' '); do
 		printf ' %s' "$(grep -m1 -E "(^|/)$d.ko:|(^|/)${d//_/-}.ko:" "$K/modules.dep" | cut -d: -f1)"
 	done
 	echo

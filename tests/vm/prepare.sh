@@ -75,7 +75,7 @@ if [ ! -e "$K/.done-$KVER" ]; then
 	say "unpacking $IMG $KVER"
 	rm -rf "$K"; mkdir -p "$K"
 	dpkg -x "$IMG_DEB" "$K"
-	depmod -b "$K" "$KREL"
+	"$(command -v depmod || echo /sbin/depmod)" -b "$K" "$KREL"
 	touch "$K/.done-$KVER"
 fi
 
