@@ -16,6 +16,7 @@ int fw_frame_render(const pl_scene *scene, const fw_frame_cfg *cfg, const pl_por
 	o.method = cfg->method;
 	if (cfg->dice) o.dice = cfg->dice;
 	o.shading = cfg->shading;
+	if (cfg->tol_deg) o.tol_deg = cfg->tol_deg;
 	pl_arena_init(&a, arena, arena_bytes);
 	return pl_render(scene, &v, &o, port, &a, stats);
 #endif

@@ -13,6 +13,7 @@ typedef struct fw_frame_cfg {
 	pl_order order;
 	uint32_t dice;             /* 0: the library's default */
 	pl_shading shading;        /* PL_SHADE_DEFAULT: the library's default */
+	pl_q16 tol_deg;            /* hybrid's tolerance, Q16 degrees; 0: its default */
 } fw_frame_cfg;
 
 /* Renders `scene` with cfg through `port`, working memory arena[0..arena_bytes).

@@ -7,7 +7,7 @@
 **   FW_METHOD    the method object's suffix (zbuffer -> pl_method_zbuffer);
 **                only that method is linked
 **   FW_WIDTH, FW_HEIGHT, FW_FORMAT (a pl_format constant), FW_DICE,
-**   FW_SHADING (a pl_shading constant)
+**   FW_SHADING (a pl_shading constant), FW_TOL_DEG (hybrid, Q16 degrees)
 **   FW_ORDERS    1 = raster, 2 = interlaced (top field first), 3 = both
 **   FW_HOLD      after the frames, say "fw: frame sent" and wait (the OLED
 **                image: the host takes a screendump, then quits QEMU)
@@ -37,6 +37,9 @@
 #endif
 #ifndef FW_SHADING
 #define FW_SHADING PL_SHADE_DEFAULT
+#endif
+#ifndef FW_TOL_DEG
+#define FW_TOL_DEG 0
 #endif
 #ifndef FW_ORDERS
 #define FW_ORDERS 3
@@ -80,6 +83,7 @@ static int one_frame(pl_order order, const char *tag)
 	cfg.order = order;
 	cfg.dice = FW_DICE;
 	cfg.shading = FW_SHADING;
+	cfg.tol_deg = FW_TOL_DEG;
 	fw_port_make(&port, &st, FW_FORMAT, order, tag);
 
 	fw_mark(1);

@@ -2,7 +2,7 @@
 **
 **   scene2c teapot.bpt [more files] -o teapot.c [--header teapot.h] [--name teapot]
 **           [--size 320x240 --algo zbuffer [--format rgb565] [--order raster]
-**            [--dice 8] [--shading gouraud]]
+**            [--dice 8] [--shading gouraud] [--tol 0.1]]
 **
 ** Loads .bpt, .cpt or .obj files with the file port (patchline/file.h: the same
 ** loader and working-space transform as plrender) and writes NAME_scene, a const
@@ -10,7 +10,7 @@
 ** keeps the whole scene in flash. The header declares the scene, its bounds
 ** (NAME_LO_X ... NAME_HI_Z, Q16.16 working space) and NAME_ARENA_BYTES: with
 ** --size and --algo, the arena pl_render() needs for that size, method, pixel
-** format, emission order, dice and shading (pl_render_arena_bytes(), an upper bound, with
+** format, emission order, dice, shading and tolerance (pl_render_arena_bytes(), an upper bound, with
 ** the default view pl_view_fit() and default options); 0 without --algo. An image
 ** declares its static arena with it at compile time. NAME_ARENA_PEAK is what a
 ** render of that frame on this host actually held at most (stats.arena_peak, the
@@ -200,7 +200,7 @@ static void usage(void)
 	fprintf(stderr,
 	        "usage: %s FILE... [-o OUT.c] [--header OUT.h] [--name NAME]\n"
 	        "       [--size WxH --algo METHOD [--format FMT] [--order raster|interlaced] [--dice N]\n"
-	        "        [--shading default|flat|gouraud|phong|exact]]\n",
+	        "        [--shading default|flat|gouraud|phong|exact] [--tol DEGREES]]\n",
 	        prog);
 	exit(2);
 }
@@ -224,7 +224,8 @@ static int null_line(void *ctx, int32_t y, const uint8_t *px, size_t nbytes)
 ** options of this size, method, format, order and dice, and *peak (if not NULL)
 ** with the most arena a render in raster and in interlaced order held. */
 static int arena_bytes(const pl_scene *s, const char *algo, long w, long h, pl_format fmt,
-                       pl_order order, long dice, pl_shading shading, size_t *bytes, size_t *peak)
+                       pl_order order, long dice, pl_shading shading, pl_q16 tol_deg,
+                       size_t *bytes, size_t *peak)
 {
 	pl_view v;
 	pl_render_opts o;
@@ -239,6 +240,7 @@ static int arena_bytes(const pl_scene *s, const char *algo, long w, long h, pl_f
 	if (!o.method) die("no method %s in this build", algo);
 	if (dice > 0) o.dice = (uint32_t)dice;
 	o.shading = shading;
+	if (tol_deg) o.tol_deg = tol_deg;
 	if (w <= 0 || h <= 0 || w > PL_MAX_WIDTH || h > PL_MAX_HEIGHT) die("%s", "--size out of range");
 	pl_view_fit(&v, s, (int32_t)w, (int32_t)h);
 	memset(&port, 0, sizeof port);
@@ -275,7 +277,8 @@ int main(int argc, char **argv)
 	pl_format fmt = PL_FMT_RGB565;
 	pl_order order = PL_ORDER_RASTER;
 	pl_shading shading = PL_SHADE_DEFAULT;
-	const char *shading_name = "default";
+	const char *shading_name = "default", *tol_name = "default";
+	pl_q16 tol_deg = 0;
 	pl_file_scene fs;
 	pl_file_msg msg;
 	FILE *f;
@@ -294,7 +297,12 @@ int main(int argc, char **argv)
 			else if (!strcmp(argv[i], "interlaced")) order = PL_ORDER_INTERLACED;
 			else die("unknown order %s", argv[i]);
 		} else if (!strcmp(argv[i], "--dice") && i + 1 < argc) dice = strtol(argv[++i], 0, 10);
-		else if (!strcmp(argv[i], "--shading") && i + 1 < argc) {
+		else if (!strcmp(argv[i], "--tol") && i + 1 < argc) {
+			double t = strtod(argv[++i], 0);
+			if (!(t > 0 && t < 90)) die("--tol %s: degrees in (0, 90)", argv[i]);
+			tol_deg = (pl_q16)(t * 65536.0 + 0.5);
+			tol_name = argv[i];
+		} else if (!strcmp(argv[i], "--shading") && i + 1 < argc) {
 			static const char *const sn[] = { "default", "flat", "gouraud", "phong", "exact" };
 			int k;
 			i++;
@@ -317,11 +325,11 @@ int main(int argc, char **argv)
 	err = pl_file_load(&fs, paths, npaths, &msg);
 	if (err) die("%s", msg.text);
 	if (algo) {
-		err = arena_bytes(&fs.scene, algo, w, h, fmt, order, dice, shading, &arena, &peak);
+		err = arena_bytes(&fs.scene, algo, w, h, fmt, order, dice, shading, tol_deg, &arena, &peak);
 		if (err) die("sizing the arena failed: %s", pl_err_str(err));
-		snprintf(how, sizeof how, "--algo %s --size %ldx%ld --format %s --order %s --dice %s --shading %s",
+		snprintf(how, sizeof how, "--algo %s --size %ldx%ld --format %s --order %s --dice %s --shading %s --tol %s",
 		         algo, w, h, pl_format_name(fmt), order == PL_ORDER_RASTER ? "raster" : "interlaced",
-		         dice > 0 ? argv_dice(dice) : "default", shading_name);
+		         dice > 0 ? argv_dice(dice) : "default", shading_name, tol_name);
 	}
 
 	f = out ? fopen(out, "w") : stdout;

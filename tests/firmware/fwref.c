@@ -25,7 +25,7 @@
 static void usage(void)
 {
 	fprintf(stderr, "usage: fwref [--list] --method M --size WxH --format F "
-	                "[--order raster|interlaced] [--dice N] [--shading S] [-o OUT.raw] [--oled-ppm OUT.ppm]\n");
+	                "[--order raster|interlaced] [--dice N] [--shading S] [--tol DEG] [-o OUT.raw] [--oled-ppm OUT.ppm]\n");
 	exit(2);
 }
 
@@ -97,6 +97,7 @@ static int render(const fw_frame_cfg *cfg, uint8_t **fb_out, size_t *fb_bytes, p
 		o.method = cfg->method;
 		if (cfg->dice) o.dice = cfg->dice;
 		o.shading = cfg->shading;
+		if (cfg->tol_deg) o.tol_deg = cfg->tol_deg;
 		err = pl_render_arena_bytes(&fw_scene, &v, &o, &port, &abytes);
 		if (err) { free(fb); return err; }
 	}
@@ -130,6 +131,8 @@ int main(int argc, char **argv)
 		else if (!strcmp(argv[i], "-o") && i + 1 < argc) out = argv[++i];
 		else if (!strcmp(argv[i], "--oled-ppm") && i + 1 < argc) ppm = argv[++i];
 		else if (!strcmp(argv[i], "--dice") && i + 1 < argc) cfg.dice = (uint32_t)strtoul(argv[++i], 0, 10);
+		else if (!strcmp(argv[i], "--tol") && i + 1 < argc)
+			cfg.tol_deg = (pl_q16)(strtod(argv[++i], 0) * 65536.0 + 0.5);
 		else if (!strcmp(argv[i], "--shading") && i + 1 < argc) {
 			if (parse_shading(argv[++i], &cfg.shading) != 0) usage();
 		}
@@ -167,6 +170,7 @@ int main(int argc, char **argv)
 			o.method = m;
 			if (cfg.dice) o.dice = cfg.dice;
 			o.shading = cfg.shading;
+			if (cfg.tol_deg) o.tol_deg = cfg.tol_deg;
 			/* the port is only consulted for its format and order */
 			pl_mem_init(&mem, dummy, pl_format_line_bytes(cfg.format, cfg.width), cfg.width,
 			            cfg.height, cfg.format, cfg.order, &port);

@@ -66,6 +66,7 @@ ok=1
 mopts() {
 	case $1 in
 	watkins) echo "--dice 8 --shading gouraud" ;;
+	hybrid) echo "--tol 0.1" ;;
 	*) echo "" ;;
 	esac
 }
@@ -75,6 +76,7 @@ mdefs() {
 		case $1 in
 		--dice) printf ' -DFW_DICE=%s' "$2" ;;
 		--shading) printf ' -DFW_SHADING=PL_SHADE_%s' "$(echo "$2" | tr a-z A-Z)" ;;
+		--tol) printf ' -DFW_TOL_DEG=%s' "$(awk -v t="$2" 'BEGIN { printf "%d", t * 65536 + 0.5 }')" ;;
 		esac
 		shift 2
 	done
@@ -331,8 +333,8 @@ budget() {
 	line=$(awk -v t="m3-$1" '$1 == t && $2 == "size" { print $3, $4, $8 }' "$SUMMARY")
 	[ -n "$line" ] || { echo "firmware: budget $1: n/a (no such method in this build)"; return; }
 	set -- "$1" "$2" "$3" "$4" "$5" $line "$(fps "$1")"
-	awk -v m="$1" -v fmax="$2" -v rmax="$3" -v pmin="$4" -v tmax="$5" -v f="$6" -v r="$7" -v t="$8" -v p="$9" 'BEGIN {
-		printf "firmware: budget %s (m3, %s):", m, m == "watkins" ? "dice 8, Gouraud" : "default settings"
+	awk -v m="$1" -v how="$(mopts "$1")" -v fmax="$2" -v rmax="$3" -v pmin="$4" -v tmax="$5" -v f="$6" -v r="$7" -v t="$8" -v p="$9" 'BEGIN {
+		printf "firmware: budget %s (m3, 320x240 rgb565, %s):", m, how == "" ? "default settings" : how
 		if (fmax != "-") printf " flash=%d/%d %s", f, fmax, f <= fmax ? "ok" : "OVER"
 		if (rmax != "-") printf " ram=%d/%d %s", r, rmax, r <= rmax ? "ok" : "OVER"
 		if (pmin != "-") printf " fps=%s/%s %s", p, pmin, (p != "n/a" && p + 0 >= pmin) ? "ok" : "UNDER"
