@@ -39,6 +39,23 @@ extern const pl_method pl_method_zbuffer;   /* z-buffer over polygons (patches d
 extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
 extern const pl_method pl_method_watkins;   /* Watkins scan line over polygons (patches diced), streaming */
 extern const pl_method pl_method_warnock;   /* Warnock window subdivision (--band K: streamed bands) */
+extern const pl_method pl_method_nns;       /* Newell, Newell and Sancha depth sort with splitting */
+
+extern const pl_method pl_method_raytrace;  /* Whitted ray tracing (3.2.1): --depth N, shadow rays */
+
+/* Shadow methods (Coviak 1981, 3.2.2 and 5.1), const objects like the methods:
+** opts.shadows = &pl_shadows_williams or &pl_shadows_volume (NULL: no shadows).
+** Either one decides, for every shaded point, which lights it sees; the shade
+** stage then drops the diffuse and specular terms of the lights it does not
+** (pl_shade_point_lit()). Flat and Gouraud shading are computed per pixel from
+** the normal (as Phong) while shadows are on: a shadow edge crosses faces. The
+** ray tracer casts its own shadow rays whichever of the two is named. */
+typedef struct pl_shadows pl_shadows;
+extern const pl_shadows pl_shadows_williams;  /* depth view from each light, bias, PCF */
+extern const pl_shadows pl_shadows_volume;    /* shadow volumes resolved per scan line */
+/* The shadow method called `name` ("williams", "volume"), or NULL; its name. */
+const pl_shadows *pl_shadows_find(const char *name);
+const char *pl_shadows_name(const pl_shadows *s);
 
 /* The method called `name` ("zbuffer", "catmull", ...), or NULL. */
 const pl_method *pl_method_find(const char *name);
@@ -82,10 +99,19 @@ typedef struct pl_render_opts {
 	int need_st;                  /* keep (s, t) per pixel for aux (analysis) */
 	void (*progress)(void *ctx, int32_t lines_done, int32_t height);
 	void *progress_ctx;
+	/* shadows and ray tracing (0 / NULL = off or the default) */
+	const pl_shadows *shadows;    /* NULL: no shadows */
+	int32_t shadow_w, shadow_h;   /* williams: depth-view size per light (0: 512 x 512) */
+	pl_q16 shadow_bias;           /* working units a point must lie behind the nearest
+	                                 surface seen from the light to be shadowed (0:
+	                                 automatic, see src/vis/shadow.c) */
+	uint32_t pcf;                 /* williams: N x N percentage-closer filter (0, 1: off) */
+	uint32_t depth;               /* raytrace: levels of reflected / refracted rays */
 } pl_render_opts;
 
 /* Defaults: method NULL (must be set), shading default, dither default, default lighting, black
-** background, dice 8, crease 60 degrees, aa 1, no aux, no progress. */
+** background, dice 8, crease 60 degrees, aa 1, no aux, no progress, no shadows
+** (512 x 512 maps, automatic bias, no PCF when turned on), ray depth 0. */
 void pl_render_opts_default(pl_render_opts *o);
 
 /* Figures of the last frame. */

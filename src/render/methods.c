@@ -6,6 +6,7 @@ static const pl_method *const methods[] = {
 	&pl_method_watkins,
 	&pl_method_zbuffer,
 	&pl_method_warnock,
+	&pl_method_nns,
 	&pl_method_catmull,
 };
 

@@ -90,6 +90,27 @@ typedef int (*pl_ss_draw_fn)(void *ctx);
 size_t pl_ss_bytes(const pl_frame *fr);
 int pl_ss_render(pl_frame *fr, pl_fragframe *ff, pl_tlayers *tl, pl_ss_draw_fn draw, void *ctx);
 
+/* ==== The scene as eye-space triangles (object-space methods: NNS) ====
+** Every triangle of the scene, clipped against the near plane and the guard band,
+** in eye space, with per-vertex attributes for the frame's shading (Gouraud: the
+** colour, Q30 per channel; Phong: the eye-space normal, Q30; patches with exact
+** shading, and flat: (s, t), Q30), fanned from the clipped polygons; patches
+** diced opts->dice x opts->dice exactly as Watkins dices them (two triangles a
+** cell). Transient memory only (one patch's grid at a time). */
+typedef struct pl_tri_info {
+	uint16_t id, mat;
+	uint32_t sub;              /* triangle number inside the primitive */
+	pl_shading mode;           /* shading of this triangle */
+	int nattr;                 /* attributes per vertex (0, 2 or 3) */
+	int kind;                  /* 0 none, 1 colour, 2 normal, 3 (s, t) */
+	const pl_patch *patch;     /* patches: the parent patch */
+	pl_c15 flat[3];            /* FLAT: the triangle's colour */
+} pl_tri_info;
+typedef int (*pl_tri_sink)(void *ctx, const pl_clip_vert v[3], const pl_tri_info *ti);
+int pl_scene_triangles(pl_frame *fr, pl_tri_sink sink, void *ctx);
+/* Arena bytes pl_scene_triangles() takes (transiently; an upper bound). */
+size_t pl_scene_triangles_bytes(const pl_frame *fr);
+
 /* ==== The Y scan: primitives entered in scan-line order, bounded memory ====
 ** Shared by every scan-line method (Watkins over polygons and diced cells, and
 ** the patch scan-line methods over patches). Coviak 1981, 4.3: "a scan line
@@ -221,5 +242,33 @@ static inline int32_t pl_px_ceil(int64_t x_q16)
 {
 	return (int32_t)pl_asr64(x_q16 - PL_Q16_ONE / 2 + PL_Q16_ONE - 1, 16);
 }
+
+/* ==== Depth-only views (Williams shadows, Coviak 1981, 3.2.2) ====
+** "The first of the views is constructed from the point of view of the light
+** source. The shading values do not need to be calculated": the z-buffer's
+** rasteriser (its fill rule, dicing and clipping) writing depths only.
+** A view is perspective (a pl_camera from pl_camera_init(); window depth as
+** pl_camera_depth()) or orthographic: then cam.rot and cam.eye place the view
+** as for a camera, image x = cx + focal x_e, y = cy - focal y_e (focal in
+** pixels per working unit, Q16) and the depth is linear in w = -z_e,
+** (w - znear) / (zfar - znear) * (2^32 - 1), with nothing clipped (the view box
+** must hold the scene). */
+typedef struct pl_depthview {
+	pl_camera cam;
+	int ortho;
+	pl_depth *depth;         /* cam.width x cam.height, row-major, row 0 at the top */
+} pl_depthview;
+
+/* Depth of view-space distance w (Q16, any value; clamped to [near, far]). */
+pl_depth pl_depthview_depth(const pl_depthview *dv, int64_t w);
+/* View-space point to image point and depth; 0 or PL_ERR_RANGE (as
+** pl_camera_project()). */
+int pl_depthview_project(const pl_depthview *dv, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d);
+/* Fills dv->depth with the nearest depth of every primitive of fr->scene (patches
+** diced fr->opts->dice as the z-buffer method dices them; PL_DEPTH_FAR where
+** nothing is). Takes pl_zbuffer_depth_bytes() of scratch from the arena (given
+** back). Returns 0, PL_ERR_NOMEM or PL_ERR_RANGE. */
+int pl_zbuffer_depth(pl_frame *fr, const pl_depthview *dv);
+size_t pl_zbuffer_depth_bytes(const pl_frame *fr);
 
 #endif

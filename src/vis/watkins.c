@@ -140,6 +140,8 @@ typedef struct wk {
 	int mode;                   /* and its shading mode */
 	uint32_t patches;           /* active patch list */
 	int warnock;                /* Warnock: triangles instead of edges */
+	pl_tri_sink sink;           /* pl_scene_triangles(): eye-space triangles go here */
+	void *sink_ctx;
 	uint32_t tris;              /* Warnock: the band's triangles (list) */
 	int32_t band_lo;            /* Warnock: first row of the band */
 	int32_t row;                /* sub-row being scanned (aa per row; = the row when aa is 1) */
@@ -640,6 +642,39 @@ static int add_clipped(wk *w, const cvert *in, int n, const finfo *fi)
 			cin[i].a[k] = in[i].a[k];
 	}
 	m = pl_clip_polygon(&w->fr->cam, cin, n, na, out);
+	if (w->sink) {
+		/* the fan of the clipped polygon, in eye space */
+		for (i = 1; i + 1 < m; i++) {
+			pl_clip_vert t[3];
+			pl_tri_info ti;
+			int err;
+			t[0] = out[0];
+			t[1] = out[i];
+			t[2] = out[i + 1];
+			memset(&ti, 0, sizeof ti);
+			ti.id = fi->id;
+			ti.mat = fi->mat;
+			ti.sub = fi->sub + (uint32_t)i - 1;
+			ti.mode = fi->mode;
+			ti.patch = fi->patch;
+			ti.kind = attr_kind(fi->mode, fi->patch != NULL);
+			ti.nattr = na;
+			if (fi->mode == PL_SHADE_FLAT) {
+				if (fi->patch) {
+					wvert a, b, c;
+					a.a[0] = t[0].a[0]; a.a[1] = t[0].a[1];
+					b.a[0] = t[1].a[0]; b.a[1] = t[1].a[1];
+					c.a[0] = t[2].a[0]; c.a[1] = t[2].a[1];
+					patch_flat_colour(w, fi, &a, &b, &c, ti.flat);
+				} else {
+					memcpy(ti.flat, fi->flat, sizeof ti.flat);
+				}
+			}
+			if ((err = w->sink(w->sink_ctx, t, &ti)))
+				return err;
+		}
+		return 0;
+	}
 	for (i = 0; i < m; i++) {
 		if (pl_camera_project(&w->fr->cam, out[i].e, &pv[i].x, &pv[i].y, &pv[i].z))
 			return 0;   /* clipping keeps this from happening */
@@ -837,7 +872,7 @@ static int enter_face(wk *w, uint32_t o, uint32_t f)
 			all = 0;
 		memcpy(pv[i].a, cv[i].a, sizeof pv[i].a);
 	}
-	return all ? add_fan(w, pv, n, &fi) : add_clipped(w, cv, n, &fi);
+	return all && !w->sink ? add_fan(w, pv, n, &fi) : add_clipped(w, cv, n, &fi);
 }
 
 /* ---- patches, diced as the scan reaches their cells ---------------------- */
@@ -1037,7 +1072,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	tmp.mat = ob->patches->patch_mat ? ob->patches->patch_mat[q] : ob->patches->mat;
 	if ((err = patch_hull_rows(w, p, &hy0, &hy1, &clip)))
 		return err;
-	tmp.clip = (uint16_t)clip;
+	tmp.clip = (uint16_t)(clip || w->sink);
 	if (!clip) {
 		/* first rows of the grid points, then of the cells */
 		pl_q16 *gy;
@@ -2326,6 +2361,42 @@ static int warnock_render(pl_frame *fr)
 	return 0;
 }
 
+int pl_scene_triangles(pl_frame *fr, pl_tri_sink sink, void *ctx)
+{
+	wk w;
+	uint32_t k;
+	int err;
+	pl_render_opts o = *fr->opts;
+	const pl_render_opts *saved = fr->opts;
+	size_t mark = pl_arena_mark(fr->arena);
+	o.aa = 1;
+	fr->opts = &o;
+	err = setup(&w, fr);
+	fr->opts = saved;
+	if (err)
+		return err;
+	w.sink = sink;
+	w.sink_ctx = ctx;
+	w.warnock = 1;                  /* no edges */
+	w.row = w.prow = fr->height - 1;  /* every cell enters at once */
+	w.band_lo = 0;
+	/* one primitive at a time: a patch's cells all enter, its lines are freed */
+	for (k = 0; k < w.obj_first[w.sc->nobj] && !err; k++) {
+		uint32_t o2, i;
+		prim_locate(&w, k, &o2, &i);
+		if (w.sc->obj[o2].mesh) {
+			err = enter_face(&w, o2, i);
+		} else {
+			err = enter_patch(&w, o2, i);
+			if (!err)
+				err = patches_row(&w);
+		}
+	}
+	pl_pool_reset(&w.pool);
+	pl_arena_release(fr->arena, mark);
+	return err;
+}
+
 /* ---- the frame ----------------------------------------------------------- */
 
 static int setup(wk *w, pl_frame *fr)
@@ -2498,6 +2569,11 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 const pl_method pl_method_watkins = {
 	"watkins", PL_M_MESHES | PL_M_STREAMS, watkins_render, watkins_arena_bytes
 };
+
+size_t pl_scene_triangles_bytes(const pl_frame *fr)
+{
+	return watkins_arena_bytes(fr);
+}
 
 /* Warnock: the bound of Watkins (faces at 80 bytes instead of edges) plus the
 ** band buffer and the window lists (at most 2 log2(W K) + 2 levels of the band's
