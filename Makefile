@@ -26,7 +26,7 @@ CFLAGS_CORE := $(WARN) $(STRICT) $(OPT) $(SAN)
 CFLAGS_HOST := $(WARN) $(OPT) $(SAN)
 PNG_CFLAGS := $(shell pkg-config --cflags libpng 2>/dev/null)
 PNG_LIBS   := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng)
-HOST_LIBS  := $(PNG_LIBS) -lm
+HOST_LIBS  := $(PNG_LIBS) -lm -pthread
 
 CROSS_ARM   := arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
 CROSS_RV32  := riscv64-unknown-elf-gcc -march=rv32imac -mabi=ilp32 -Os -ffreestanding -ffunction-sections -fdata-sections
@@ -133,7 +133,9 @@ cross: $(BUILD)/cross-arm/libpatchline.a $(BUILD)/cross-rv32/libpatchline.a
 	  echo "== $$d ($$p) =="; $$p-size -t $$lib | awk 'NR>1 && $$6 != "(TOTALS)" {sub(/.*\//,"",$$6); printf "  %-22s text=%6s data=%s bss=%s\n",$$6,$$1,$$2,$$3} $$6=="(TOTALS)" {printf "text=%s data=%s bss=%s (total)\n",$$1,$$2,$$3}'; \
 	  bad=$$($$p-nm -u $$lib | awk '{print $$2}' | grep -E $(CROSS_FORBID) | sort -u || true); \
 	  if [ -n "$$bad" ]; then echo "cross: $$d references forbidden symbols:"; echo "$$bad"; exit 1; fi; \
-	done; echo "cross: OK (no floating-point helpers, no malloc/free/printf/fopen)"
+	  rw=$$($$p-size $$lib | awk 'NR>1 && ($$2 + $$3) > 0 {print $$6}'); \
+	  if [ -n "$$rw" ]; then echo "cross: $$d has mutable static data (.data/.bss) in:"; echo "$$rw"; exit 1; fi; \
+	done; echo "cross: OK (no floating-point helpers, no malloc/free/printf/fopen, no .data/.bss)"
 
 # ---- check: everything CI runs ----------------------------------------------
 check:
