@@ -661,6 +661,76 @@ static void test_transparency(void)
 	ms_free(&m);
 }
 
+/* Catmull's modified Newell algorithm on patches: the teapot, and two curved
+** patches that cross each other (no priority order exists between them whole). */
+static void check_patch_method(const char *name, const pl_scene *sc, const pl_view *v)
+{
+	const pl_method *m = pl_method_find("catmull-newell");
+	ref r;
+	double a;
+	int k;
+	if (!m)
+		return;
+	if (make_ref(sc, v, &r)) {
+		CHECK_MSG(0, "%s: reference failed", name);
+		return;
+	}
+	shoot(sc, v, m, PL_ORDER_RASTER, 1, &shots[0]);
+	CHECK_MSG(shots[0].err == 0, "%s: error %d", name, shots[0].err);
+	a = agree_ref(&r, &shots[0]);
+	printf("  %-9s %-14s agreement %8.4f %% of %ld px away from borders; covered %u, arena %zu\n",
+	       name, pl_method_name(m), a, r.naway, shots[0].st.covered, shots[0].st.arena_peak);
+	CHECK_MSG(a >= 99.9, "%s catmull-newell: %.4f %%", name, a);
+	for (k = 0; k < 2; k++) {
+		shoot(sc, v, m, k ? PL_ORDER_INTERLACED_BOTTOM : PL_ORDER_INTERLACED, 1, &tmp);
+		CHECK_MSG(memcmp(tmp.px, shots[0].px, sizeof tmp.px) == 0 && memcmp(tmp.id, shots[0].id, sizeof tmp.id) == 0,
+		          "%s catmull-newell: interlaced differs", name);
+	}
+	free_ref(&r);
+}
+
+static void test_catmull_newell(void)
+{
+	pl_file_scene fs;
+	pl_file_msg msg;
+	const char *paths[1] = { "tests/data/teapot.bpt" };
+	pl_view v;
+	static pl_patch pp[2];
+	pl_patchset ps;
+	pl_object ob;
+	pl_scene sc;
+	pl_material mt;
+	int i, j;
+	pl_file_scene_init(&fs);
+	if (!pl_file_load(&fs, paths, 1, &msg)) {
+		pl_view_fit(&v, &fs.scene, W, H);
+		check_patch_method("teapot", &fs.scene, &v);
+	}
+	pl_file_scene_free(&fs);
+	/* two saddles crossing each other */
+	for (i = 0; i < 4; i++)
+		for (j = 0; j < 4; j++) {
+			double x = -3 + 2.0 * i, y = -2 + 1.3 * j;
+			pp[0].b[i][j] = pl_vec3_make(q16(x), q16(y), q16(0.5 * x - (j == 1 || j == 2 ? 1.0 : 0.0)));
+			pp[1].b[i][j] = pl_vec3_make(q16(y), q16(x * 0.8), q16(-0.6 * x + (i == 1 || i == 2 ? 0.8 : 0.0)));
+		}
+	pl_material_default(&mt);
+	ps.patch = pp;
+	ps.n = 2;
+	ps.patch_mat = NULL;
+	ps.mat = 0;
+	memset(&ob, 0, sizeof ob);
+	ob.patches = &ps;
+	memset(&sc, 0, sizeof sc);
+	sc.obj = &ob;
+	sc.nobj = 1;
+	sc.mat = &mt;
+	sc.nmat = 1;
+	pl_scene_bounds(&sc, &sc.lo, &sc.hi);
+	view_z(&v, 12, 40, 1, 40);
+	check_patch_method("crossing", &sc, &v);
+}
+
 int main(void)
 {
 	find_methods();
@@ -679,6 +749,7 @@ int main(void)
 	RUN(test_edgeon);
 	RUN(test_grid);
 	RUN(test_teapot);
+	RUN(test_catmull_newell);
 	RUN(test_antialias);
 	RUN(test_transparency);
 	return pl_test_report();

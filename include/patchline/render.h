@@ -40,7 +40,11 @@ extern const pl_method pl_method_catmull;   /* Catmull subdivision of patches */
 extern const pl_method pl_method_watkins;   /* Watkins scan line over polygons (patches diced), streaming */
 extern const pl_method pl_method_warnock;   /* Warnock window subdivision (--band K: streamed bands) */
 extern const pl_method pl_method_nns;       /* Newell, Newell and Sancha depth sort with splitting */
+extern const pl_method pl_method_catmull_newell; /* Catmull's modified Newell: patches by control hulls */
 
+/* The parametric-surface scan-line methods (Coviak 1981, ch. 5 and 6), streaming:
+** patches drawn directly, polygons of mixed scenes in the same line depth buffer. */
+extern const pl_method pl_method_pixel;     /* 6.1: Newton to every pixel, exact normals */
 extern const pl_method pl_method_raytrace;  /* Whitted ray tracing (3.2.1): --depth N, shadow rays */
 
 /* Shadow methods (Coviak 1981, 3.2.2 and 5.1), const objects like the methods:

@@ -8,6 +8,8 @@ static const pl_method *const methods[] = {
 	&pl_method_warnock,
 	&pl_method_nns,
 	&pl_method_catmull,
+	&pl_method_pixel,
+	&pl_method_catmull_newell,
 };
 
 #define NMETHODS (sizeof methods / sizeof methods[0])
