@@ -95,7 +95,9 @@ enum {
 	PL_M_MESHES = 1u << 0,      /* draws polygon meshes */
 	PL_M_PATCHES = 1u << 1,     /* draws patches directly (else dices them) */
 	PL_M_STREAMS = 1u << 2,     /* no frame buffer: O(width) line memory */
-	PL_M_RESOLVE = 1u << 3      /* uses PL_PUT_RESOLVE (needs the pipeline's fragment line) */
+	PL_M_RESOLVE = 1u << 3,     /* uses PL_PUT_RESOLVE (needs the pipeline's fragment line) */
+	PL_M_SHADES = 1u << 4       /* computes final colours itself, shadows included (ray
+	                               tracing): the frame gets no shadow resolver */
 };
 
 struct pl_method {
@@ -106,6 +108,27 @@ struct pl_method {
 	int (*render)(pl_frame *fr);
 	/* Arena bytes render() takes beyond the pipeline's own (an upper bound). */
 	size_t (*arena_bytes)(const pl_frame *fr);
+};
+
+/* --- shadows (src/vis/shadow.c) ---
+** A shadow method builds, before the frame's method runs, a resolver the
+** pipeline asks for every point it shades: vis[i] (Q2.30, 0 .. 1) is how much of
+** light i reaches eye-space point p, seen at pixel (x, y) with window depth d and
+** facing unit normal n. Rows are asked in emission order; a resolver may keep
+** per-row state (its `state` is the caller's arena memory). */
+typedef struct pl_shadow {
+	void (*vis)(const struct pl_shadow *sh, const pl_frame *fr, int32_t x, int32_t y,
+	            pl_depth d, pl_vec3 p, pl_nvec3 n, pl_q30 *vis);
+	void *state;
+} pl_shadow;
+
+struct pl_shadows {
+	const char *name;
+	/* Arena bytes init() keeps for the frame (an upper bound). */
+	size_t (*arena_bytes)(const pl_frame *fr);
+	/* Builds fr->shadow from fr->scene, fr->cam, fr->shader (the arena's memory
+	** stays until the frame ends). Returns 0 or an error. */
+	int (*init)(pl_frame *fr);
 };
 
 /* --- the frame: everything one render needs, on the caller's stack --- */
@@ -123,6 +146,7 @@ struct pl_frame {
 	pl_dither dither;           /* resolved */
 	int32_t width, height;
 	int keep_st;                /* the fragment lines carry (s, t) */
+	pl_shadow shadow;           /* shadow resolver; vis == NULL: no shadows */
 	/* pipeline state (src/pipe/pipe.c) */
 	struct {
 		int32_t y;              /* row being built, -1 between lines */
@@ -179,3 +203,6 @@ void pl_shade_fragment(const pl_frame *fr, const pl_material *m, int16_t n[3],
 pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy);
 
 #endif
+** shading it: it returns 0 for polygons (shade them as usual), else writes the
+                 int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3]);
+

@@ -30,3 +30,17 @@ for size in 320x240 640x480; do
   done
   row teapot $size catmull exact
 done
+# issue 3: the polygon methods (patches diced), and a 2,000-triangle mesh
+for size in 320x240 640x480; do
+  for dice in 8 16; do
+    row teapot $size watkins gouraud --dice $dice
+    [ $dice = 16 ] && row teapot $size zbuffer gouraud --dice $dice
+    row teapot $size warnock gouraud --dice $dice --band 16
+    row teapot $size nns gouraud --dice $dice
+  done
+done
+row teapot 320x240 watkins gouraud --dice 8 --aa 4
+row teapot 320x240 catmull-newell exact
+for algo in watkins zbuffer warnock nns; do
+  row tests/data/tri2000.obj 320x240 $algo gouraud
+done

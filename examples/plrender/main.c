@@ -66,6 +66,14 @@ static int load_scene(const plr_opts *o, pl_file_scene *fs)
 	/* the default material: every patch, and faces without usemtl */
 	pl_file_material(&fs->mat[0], o->material[0], o->material[1], o->material[2],
 	                 o->material[3], o->material[4], o->material[5]);
+	fs->mat[0].reflect = (pl_q30)lround(o->material[6] * PL_Q30_ONE);
+	fs->mat[0].ior = (pl_q16)lround(o->material[7] * PL_Q16_ONE);
+	for (i = 0; i < fs->nmat; i++) {
+		if (o->reflect >= 0)
+			fs->mat[i].reflect = (pl_q30)lround(o->reflect * PL_Q30_ONE);
+		if (o->ior >= 1)
+			fs->mat[i].ior = (pl_q16)lround(o->ior * PL_Q16_ONE);
+	}
 	return 0;
 }
 
@@ -267,6 +275,15 @@ int main(int argc, char **argv)
 	ro.dice = o.dice;
 	ro.aa = o.aa;
 	ro.band = o.band;
+	ro.shadows = o.shadows;
+	ro.shadow_w = o.shadow_w;
+	ro.shadow_h = o.shadow_h;
+	{
+		double b = o.shadow_bias * fs.scale * PL_Q16_ONE;
+		ro.shadow_bias = b <= 0 ? 0 : b >= 1e9 ? 1000000000 : b < 1 ? 1 : (pl_q16)lround(b);
+	}
+	ro.pcf = o.pcf;
+	ro.depth = o.depth;
 	rc = PLR_EXIT_USAGE;
 	if (!ro.method) {
 		plr_error("no visible-surface method of this build draws this scene");

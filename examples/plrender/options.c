@@ -232,18 +232,111 @@ static int opt_material(plr_opts *o, const char *opt, const char *a)
 	int i, commas = 0;
 	for (i = 0; a[i]; i++)
 		commas += a[i] == ',';
-	m[5] = 0;
-	if (parse_list(opt, a, m, commas == 5 ? 6 : 5, "R,G,B,KS,N[,T]"))
+	m[5] = m[6] = 0;
+	m[7] = 1;
+	if (parse_list(opt, a, m, commas >= 4 && commas <= 7 ? commas + 1 : 5,
+	               "R,G,B,KS,N[,T[,RF[,IOR]]]"))
 		return -1;
-	for (i = 0; i < 6; i++)
+	for (i = 0; i < 7; i++)
 		if (i != 4 && (m[i] < 0 || m[i] > 1)) {
-			plr_error("%s: R, G, B, KS and T must be in [0, 1] ('%s')", opt, a);
+			plr_error("%s: R, G, B, KS, T and RF must be in [0, 1] ('%s')", opt, a);
 			return -1;
 		}
 	if (m[4] < 1 || m[4] > 1024) {
 		plr_error("%s: N must be in [1, 1024] ('%s')", opt, a);
 		return -1;
 	}
+	if (m[7] < 1 || m[7] > 16) {
+		plr_error("%s: IOR must be in [1, 16] ('%s')", opt, a);
+		return -1;
+	}
+	return 0;
+}
+
+static int opt_reflect(plr_opts *o, const char *opt, const char *a)
+{
+	if (parse_double(opt, a, &o->reflect))
+		return -1;
+	if (o->reflect < 0 || o->reflect > 1) {
+		plr_error("%s: %s is outside [0, 1]", opt, a);
+		return -1;
+	}
+	return 0;
+}
+
+static int opt_ior(plr_opts *o, const char *opt, const char *a)
+{
+	if (parse_double(opt, a, &o->ior))
+		return -1;
+	if (!(o->ior >= 1 && o->ior <= 16)) {
+		plr_error("%s: %s is outside [1, 16]", opt, a);
+		return -1;
+	}
+	return 0;
+}
+
+static int opt_shadows(plr_opts *o, const char *opt, const char *a)
+{
+	if (strcmp(a, "none") == 0) {
+		o->shadows = NULL;
+		return 0;
+	}
+	if ((o->shadows = pl_shadows_find(a)) != NULL)
+		return 0;
+	plr_error("%s: unknown value '%s' (expected williams|volume|none)", opt, a);
+	return -1;
+}
+
+static int opt_shadow_map(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long w, h;
+	char *x, *end;
+	if (*a < '0' || *a > '9')
+		goto bad;
+	w = strtoul(a, &x, 10);
+	if ((*x != 'x' && *x != 'X') || x[1] < '0' || x[1] > '9')
+		goto bad;
+	h = strtoul(x + 1, &end, 10);
+	if (*end)
+		goto bad;
+	if (w < 1 || h < 1 || w > PL_MAX_WIDTH || h > PL_MAX_HEIGHT) {
+		plr_error("%s: '%s' is out of range (1x1 to %dx%d)", opt, a, PL_MAX_WIDTH, PL_MAX_HEIGHT);
+		return -1;
+	}
+	o->shadow_w = (int32_t)w;
+	o->shadow_h = (int32_t)h;
+	return 0;
+bad:
+	plr_error("%s: bad size '%s' (expected WxH, e.g. 512x512)", opt, a);
+	return -1;
+}
+
+static int opt_shadow_bias(plr_opts *o, const char *opt, const char *a)
+{
+	if (parse_double(opt, a, &o->shadow_bias))
+		return -1;
+	if (o->shadow_bias < 0) {
+		plr_error("%s: %s is negative", opt, a);
+		return -1;
+	}
+	return 0;
+}
+
+static int opt_pcf(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 1, 15, &v))
+		return -1;
+	o->pcf = (uint32_t)v;
+	return 0;
+}
+
+static int opt_depth(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 0, 16, &v))
+		return -1;
+	o->depth = (uint32_t)v;
 	return 0;
 }
 
@@ -402,10 +495,17 @@ static const plr_option options[] = {
 	{ "--light", NULL, "X,Y,Z", "direction towards a light, repeatable (default 1,-2,2)", opt_light },
 	{ "--point-light", NULL, "X,Y,Z", "a point light's position, repeatable", opt_point_light },
 	{ "--ambient", NULL, "K", "ambient illumination in [0, 1] (default 0.2)", opt_ambient },
-	{ "--material", NULL, "R,G,B,KS,N[,T]", "default material, T its transmission (0.8,0.8,0.8,0.3,20,0; OBJ materials win)", opt_material },
+	{ "--material", NULL, "R,G,B,KS,N[,T[,RF[,IOR]]]", "default material: T transmission, RF mirror reflection, IOR index of refraction (0.8,0.8,0.8,0.3,20,0,0,1; OBJ materials win)", opt_material },
+	{ "--reflect", NULL, "K", "mirror reflection of every material, OBJ ones too (raytrace)", opt_reflect },
+	{ "--ior", NULL, "N", "index of refraction of every material, OBJ ones too (raytrace)", opt_ior },
 	{ "--algo", NULL, "NAME", "visible-surface method (default: the best for the scene)", opt_algo },
 	{ "--dice", NULL, "N", "patches diced N x N for polygon methods (default 8)", opt_dice },
 	{ "--aa", NULL, "N", "antialiasing, N samples' worth of coverage per pixel (default 1 = off)", opt_aa },
+	{ "--shadows", NULL, "KIND", "williams|volume|none: shadow maps or per-line shadow volumes (raytrace: shadow rays)", opt_shadows },
+	{ "--shadow-map", NULL, "WxH", "williams: depth-view size per light (default 512x512)", opt_shadow_map },
+	{ "--shadow-bias", NULL, "B", "world units a point must lie behind the lit surface (default: automatic)", opt_shadow_bias },
+	{ "--pcf", NULL, "N", "williams: N x N percentage-closer filtering (default 1 = off)", opt_pcf },
+	{ "--depth", NULL, "N", "raytrace: levels of reflected and refracted rays (default 0)", opt_depth },
 	{ "--band", NULL, "K", "warnock: subdivide bands of K lines, streamed in order (default: the whole frame)", opt_band },
 	{ "--shade", NULL, "MODE", "flat|gouraud|phong|exact (default exact for patches, gouraud for polygons)", opt_shade },
 	{ "--order", NULL, "ORDER", "raster|interlaced|interlaced-bottom line order (default raster)", opt_order },
@@ -461,6 +561,8 @@ static void set_defaults(plr_opts *o)
 	o->material[0] = o->material[1] = o->material[2] = 0.8;
 	o->material[3] = 0.3;
 	o->material[4] = 20;
+	o->material[7] = 1;
+	o->reflect = o->ior = -1;
 	o->method = NULL;
 	o->dice = 8;
 	o->aa = 1;

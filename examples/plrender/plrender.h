@@ -30,7 +30,14 @@ typedef struct plr_opts {
 	int light_kind[PL_MAX_LIGHTS];/* PL_LIGHT_DIR or PL_LIGHT_POINT */
 	double light[PL_MAX_LIGHTS][3];
 	double ambient;               /* --ambient */
-	double material[6];           /* --material R,G,B,KS,N[,T] (T: transmission) */
+	double material[8];           /* --material R,G,B,KS,N[,T[,RF[,IOR]]] (transmission,
+	                                 mirror reflection, index of refraction) */
+	double reflect, ior;          /* --reflect, --ior: every material (< 0: not given) */
+	const pl_shadows *shadows;    /* --shadows, NULL: none */
+	int32_t shadow_w, shadow_h;   /* --shadow-map (0: the default) */
+	double shadow_bias;           /* --shadow-bias, world units (0: automatic) */
+	uint32_t pcf;                 /* --pcf */
+	uint32_t depth;               /* --depth */
 	const pl_method *method;      /* --algo, NULL: pl_method_for_scene() */
 	uint32_t dice;                /* --dice */
 	uint32_t aa, band;            /* --aa, --band */

@@ -61,6 +61,13 @@ int pl_shader_init(pl_shader *sh, const pl_lighting *l, const pl_camera *cam);
 void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
                     pl_vec3 p, pl_c15 out[3]);
 
+/* pl_shade_point() with a visibility per light (shadows, Coviak 1981, 3.2.2):
+** light i's diffuse and specular terms are scaled by light_vis[i] (Q2.30 in
+** [0, 1]; 0 = in shadow, 1 = lit, fractions from filtering), the ambient term
+** r d is kept. light_vis NULL (or all 1) gives pl_shade_point()'s bits. */
+void pl_shade_point_lit(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
+                        pl_vec3 p, const pl_q30 *light_vis, pl_c15 out[3]);
+
 /* Sets up the lighting used when the caller gives none: one directional light
 ** from working-space direction `dir` (white, s = 1) and ambient 0.2. */
 void pl_lighting_default(pl_lighting *l, pl_vec3 dir);

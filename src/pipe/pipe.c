@@ -179,6 +179,14 @@ static void shade30(const pl_frame *fr, const pl_material *m, pl_nvec3 *n, int32
 		n->y = -n->y;
 		n->z = -n->z;
 	}
+	if (fr->shadow.vis) {
+		/* shadows: the visible point, and which lights it sees */
+		pl_q30 vis[PL_MAX_LIGHTS];
+		p = frag_pos(fr, x, y, d);
+		fr->shadow.vis(&fr->shadow, fr, x, y, d, p, *n, vis);
+		pl_shade_point_lit(&fr->shader, m, *n, v, p, vis, out);
+		return;
+	}
 	if (has_point_light(&fr->shader))
 		p = frag_pos(fr, x, y, d);
 	pl_shade_point(&fr->shader, m, *n, v, p, out);
@@ -216,6 +224,8 @@ static void shade_resolved(pl_frame *fr)
 		uint32_t id = fl->id[x];
 		if (!id || fl->lit[x] == LIT_DIRECT)
 			continue;   /* empty, or put DIRECT: its colour is in acc already */
+			fr->pipe.cov[x] = PL_C_ONE;
+		}
 		if (fl->lit[x]) {
 			c[0] = fl->rgb[3 * x];
 			c[1] = fl->rgb[3 * x + 1];
@@ -320,6 +330,9 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
 	if ((sp->interp | sp->array) & PL_SPAN_RGB) {
 		span_rgb(sp, i, c);
 		if (has_n) {
+		pl_q30 st[2];
+		span_st(sp, i, st);
+	}
 			pl_nvec3 v = pl_frame_view_dir(fr, x * PL_Q16_ONE + PL_Q16_ONE / 2,
 			                               fr->pipe.y * PL_Q16_ONE + PL_Q16_ONE / 2);
 			if ((int64_t)n->x * v.x + (int64_t)n->y * v.y + (int64_t)n->z * v.z < 0) {

@@ -119,6 +119,13 @@ static int frame_setup(pl_frame *fr, const pl_view *view)
 	fr->shade_mesh = o->shading == PL_SHADE_DEFAULT ? PL_SHADE_GOURAUD :
 	                 o->shading == PL_SHADE_EXACT ? PL_SHADE_PHONG : o->shading;
 	fr->shade_patch = o->shading == PL_SHADE_DEFAULT ? PL_SHADE_EXACT : o->shading;
+	if (o->shadows && !(fr->method->flags & PL_M_SHADES)) {
+		/* a shadow edge crosses faces: colours made at vertices cannot show it */
+		if (fr->shade_mesh == PL_SHADE_FLAT || fr->shade_mesh == PL_SHADE_GOURAUD)
+			fr->shade_mesh = PL_SHADE_PHONG;
+		if (fr->shade_patch == PL_SHADE_FLAT || fr->shade_patch == PL_SHADE_GOURAUD)
+			fr->shade_patch = PL_SHADE_PHONG;
+	}
 	fr->dither = pl_dither_resolve(fr->port->format, o->dither);
 	fr->width = view->width;
 	fr->height = view->height;
@@ -147,6 +154,11 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 			return PL_ERR_ARG;
 	return pl_scene_check(scene);
 }
+	if ((o->shadows && (!o->shadows->init || !o->shadows->arena_bytes)) ||
+	    o->shadow_w < 0 || o->shadow_h < 0 || o->shadow_w > PL_MAX_WIDTH ||
+	    o->shadow_h > PL_MAX_HEIGHT || o->shadow_bias < 0 || o->pcf > 15 || o->depth > 16)
+		return PL_ERR_ARG;
+		return PL_ERR_ARG;
 
 static int frame_init(pl_frame *fr, const pl_scene *scene, const pl_view *view,
                       const pl_render_opts *opts, const pl_port *port, pl_arena *arena,
@@ -174,6 +186,8 @@ int pl_render_arena_bytes(const pl_scene *scene, const pl_view *view,
 		return err;
 	*bytes = pl_pipe_arena_bytes(&fr, (fr.method->flags & PL_M_RESOLVE) != 0) +
 	         fr.method->arena_bytes(&fr);
+	if (opts->shadows && !(fr.method->flags & PL_M_SHADES))
+		*bytes += opts->shadows->arena_bytes(&fr);
 	return 0;
 }
 
@@ -201,6 +215,9 @@ int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *
 	if (!err) {
 		fi.width = fr.width;
 		fi.height = fr.height;
+	if (!err)
+	if (!err && opts->shadows && !(fr.method->flags & PL_M_SHADES))
+		err = opts->shadows->init(&fr);
 		fi.format = port->format;
 		fi.order = port->order;
 		fi.line_bytes = fr.pipe.line_bytes;

@@ -53,6 +53,12 @@ static inline int32_t dot30(pl_nvec3 a, pl_nvec3 b)
 void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
                     pl_vec3 p, pl_c15 out[3])
 {
+	pl_shade_point_lit(sh, m, n, v, p, NULL, out);
+}
+
+void pl_shade_point_lit(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
+                        pl_vec3 p, const pl_q30 *light_vis, pl_c15 out[3])
+{
 	/* Sums in Q30 per channel: diffuse and specular weights per light, then
 	** I = sum s*colour*(ks cos^n beta + r cos theta) + r d. */
 	int64_t acc[3];
@@ -68,6 +74,8 @@ void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nv
 		} else if (pl_vec3_unit(pl_vec3_sub(sh->pos[i], p), &l)) {
 			continue;
 		}
+		if (light_vis && light_vis[i] <= 0)
+			continue;   /* in shadow: only the ambient term stays */
 		cos_t = dot30(n, l);
 		if (cos_t <= 0)
 			continue;
@@ -80,6 +88,8 @@ void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nv
 		}
 		for (c = 0; c < 3; c++) {
 			int64_t w = spec + (((int64_t)m->r[c] * cos_t) >> 30);
+			if (light_vis && light_vis[i] < PL_Q30_ONE)
+				w = (w * light_vis[i]) >> 30;   /* w >= 0 */
 			acc[c] += (w * sh->srgb[i][c]) >> 30;
 		}
 	}

@@ -271,4 +271,12 @@ int pl_depthview_project(const pl_depthview *dv, pl_vec3 e, pl_q16 *ix, pl_q16 *
 int pl_zbuffer_depth(pl_frame *fr, const pl_depthview *dv);
 size_t pl_zbuffer_depth_bytes(const pl_frame *fr);
 
+/* Helpers of the light views and the ray tracer (src/vis/shadow.c). */
+/* A sphere around the scene's geometry (bounds padded by 1/32 + 1/256 unit). */
+void pl_scene_sphere(const pl_scene *s, pl_vec3 *c, pl_q16 *r);
+/* Eye space of camera c back to working space (eye + rot^T e), rounded, saturating. */
+pl_vec3 pl_camera_from_eye(const pl_camera *c, pl_vec3 e);
+/* An eye-space direction back to working space (rot^T d). */
+pl_nvec3 pl_camera_dir_from_eye(const pl_camera *c, pl_nvec3 d);
+
 #endif

@@ -40,6 +40,9 @@ typedef struct zbuf {
 	pl_frame *fr;
 	pl_fragframe ff;
 	pl_tlayers tl;              /* transparent fragments (tl.px NULL: none) */
+	pl_depth *dmap;             /* depth-only view (pl_zbuffer_depth()): dw x dh depths
+	                               written instead of fragments; NULL otherwise */
+	int32_t dw, dh;
 } zbuf;
 
 size_t pl_fragframe_bytes(const pl_frame *fr)
@@ -187,7 +190,7 @@ static void raster_tri(zbuf *zb, const tvert *v0, const tvert *v1, const tvert *
 	pl_q16 wmin;
 	unsigned sh = 0;
 	int i, k, own[3];
-	int32_t W = zb->fr->width, H = zb->fr->height;
+	int32_t W = zb->dmap ? zb->dw : zb->fr->width, H = zb->dmap ? zb->dh : zb->fr->height;
 	area = (v1->x - v0->x) * (v2->y - v0->y) - (v1->y - v0->y) * (v2->x - v0->x);
 	if (area == 0)
 		return;   /* zero-area faces cover no pixel */
@@ -229,6 +232,7 @@ static void raster_tri(zbuf *zb, const tvert *v0, const tvert *v1, const tvert *
 	}
 	for (py = py0; py <= py1; py++) {
 		int64_t cy = py * 256 + 128, cx = px0 * 256 + 128;
+		pl_depth *zrow = zb->dmap ? zb->dmap + py * W : zb->ff.row[py].depth;
 		for (i = 0; i < 3; i++) {
 			const tvert *a = v[(i + 1) % 3], *b = v[(i + 2) % 3];
 			e[i] = (b->x - a->x) * (cy - a->y) - (b->y - a->y) * (cx - a->x);
@@ -241,7 +245,7 @@ static void raster_tri(zbuf *zb, const tvert *v0, const tvert *v1, const tvert *
 			if (e[0] < 0 || e[1] < 0 || e[2] < 0 || (e[0] == 0 && !own[0]) ||
 			    (e[1] == 0 && !own[1]) || (e[2] == 0 && !own[2]))
 				continue;
-			if (zb->fr->stats)
+			if (zb->fr->stats && !zb->dmap)
 				zb->fr->stats->fragments++;
 			l[1] = ((e[1] >> sh) << 30) / (area >> sh);
 			l[2] = ((e[2] >> sh) << 30) / (area >> sh);
@@ -249,8 +253,12 @@ static void raster_tri(zbuf *zb, const tvert *v0, const tvert *v1, const tvert *
 			zz = (int64_t)v[0]->z + pl_asr64(l[1] * ((int64_t)v[1]->z - v[0]->z), 30) +
 			     pl_asr64(l[2] * ((int64_t)v[2]->z - v[0]->z), 30);
 			z = (pl_depth)(zz < 0 ? 0 : zz > (int64_t)PL_DEPTH_FAR - 1 ? PL_DEPTH_FAR - 1 : zz);
-			if (z >= zb->ff.row[py].depth[px])
+			if (z >= zrow[px])
 				continue;
+			if (zb->dmap) {
+				zrow[px] = z;     /* depth only: no attributes */
+				continue;
+			}
 			for (i = 0; i < 3; i++)
 				mu[i] = (l[i] < 0 ? 0 : l[i]) * r[i] >> 30;
 			d = mu[0] + mu[1] + mu[2];
@@ -487,6 +495,7 @@ static int zbuffer_render(pl_frame *fr)
 	int err;
 	zb.fr = fr;
 	zb.tl.px = NULL;
+	zb.dmap = NULL;
 	if ((err = pl_fragframe_alloc(fr, &zb.ff)))
 		return err;
 	if (pl_scene_transparent(fr->scene) && (err = pl_tlayers_alloc(fr, &zb.tl)))
@@ -536,6 +545,134 @@ static size_t zbuffer_arena_bytes(const pl_frame *fr)
 			extra = e;
 	}
 	return n + extra;
+}
+
+/* ---- depth-only views (vis.h): the same rasteriser, no attributes ---- */
+
+pl_depth pl_depthview_depth(const pl_depthview *dv, int64_t w)
+{
+	int64_t n = dv->cam.znear, f = dv->cam.zfar;
+	if (!dv->ortho)
+		return w > INT32_MAX ? PL_DEPTH_FAR : pl_camera_depth(&dv->cam, (pl_q16)(w < 0 ? 0 : w));
+	if (w <= n)
+		return 0;
+	if (w >= f)
+		return PL_DEPTH_FAR;
+	/* (w - n) < f - n < 2^32, times 2^32 - 1 < 2^64: split to stay in int64 */
+	return (pl_depth)(((uint64_t)(w - n) * UINT32_MAX) / (uint64_t)(f - n));
+}
+
+int pl_depthview_project(const pl_depthview *dv, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d)
+{
+	int64_t x, y, g = (int64_t)PL_GUARD_PIXELS * PL_Q16_ONE;
+	if (!dv->ortho)
+		return pl_camera_project(&dv->cam, e, ix, iy, d);
+	x = dv->cam.cx + pl_rshr64((int64_t)dv->cam.focal * e.x, 16);
+	y = dv->cam.cy - pl_rshr64((int64_t)dv->cam.focal * e.y, 16);
+	*d = pl_depthview_depth(dv, -(int64_t)e.z);
+	if (x < -g || x > g || y < -g || y > g) {
+		*ix = (pl_q16)(x < -g ? -g : x > g ? g : x);
+		*iy = (pl_q16)(y < -g ? -g : y > g ? g : y);
+		return PL_ERR_RANGE;
+	}
+	*ix = (pl_q16)x;
+	*iy = (pl_q16)y;
+	return 0;
+}
+
+/* One convex polygon of view-space points (n <= PL_MAX_POLY_VERTS - 6). */
+static void depth_poly(zbuf *zb, const pl_depthview *dv, const pl_vec3 *e, int n)
+{
+	pl_clip_vert in[PL_MAX_POLY_VERTS], out[PL_MAX_POLY_VERTS];
+	tvert tv[PL_MAX_POLY_VERTS];
+	int m, i;
+	for (i = 0; i < n; i++)
+		in[i].e = e[i];
+	if (dv->ortho) {
+		/* the view box holds the whole scene: nothing to clip */
+		memcpy(out, in, (size_t)n * sizeof *in);
+		m = n;
+	} else {
+		m = pl_clip_polygon(&dv->cam, in, n, 0, out);
+	}
+	for (i = 0; i < m; i++) {
+		pl_q16 ix, iy;
+		if (pl_depthview_project(dv, out[i].e, &ix, &iy, &tv[i].z))
+			return;
+		tv[i].x = pl_rshr64(ix, 8);
+		tv[i].y = pl_rshr64(iy, 8);
+		tv[i].w = dv->ortho ? PL_Q16_ONE : -out[i].e.z;
+		if (tv[i].w <= 0)
+			return;
+		memset(tv[i].a, 0, sizeof tv[i].a);
+	}
+	for (i = 1; i + 1 < m; i++)
+		raster_tri(zb, &tv[0], &tv[i], &tv[i + 1], NULL);
+}
+
+size_t pl_zbuffer_depth_bytes(const pl_frame *fr)
+{
+	size_t d = (size_t)fr->opts->dice + 1;
+	return d * d * sizeof(pl_vec3) + PL_ARENA_ALIGN;
+}
+
+int pl_zbuffer_depth(pl_frame *fr, const pl_depthview *dv)
+{
+	zbuf zb;
+	uint32_t k, f, q, i, j, n = fr->opts->dice;
+	size_t npx = (size_t)dv->cam.width * (size_t)dv->cam.height, mark, x;
+	pl_vec3 *g, e[PL_MAX_POLY_VERTS];
+	memset(&zb, 0, sizeof zb);
+	zb.fr = fr;
+	zb.dmap = dv->depth;
+	zb.dw = dv->cam.width;
+	zb.dh = dv->cam.height;
+	for (x = 0; x < npx; x++)
+		zb.dmap[x] = PL_DEPTH_FAR;
+	mark = pl_arena_mark(fr->arena);
+	if (!(g = pl_arena_array(fr->arena, (size_t)(n + 1) * (n + 1), sizeof *g)))
+		return PL_ERR_NOMEM;
+	for (k = 0; k < fr->scene->nobj; k++) {
+		const pl_object *o = &fr->scene->obj[k];
+		if (o->mesh) {
+			const pl_mesh *m = o->mesh;
+			for (f = 0; f < m->nface; f++) {
+				uint32_t a = m->face_start[f], b = m->face_start[f + 1], c;
+				if (b - a > PL_MAX_POLY_VERTS - 6)
+					continue;
+				for (c = a; c < b; c++)
+					if (pl_camera_to_eye(&dv->cam, m->pos[m->vidx[c]], &e[c - a]))
+						return PL_ERR_RANGE;
+				depth_poly(&zb, dv, e, (int)(b - a));
+			}
+			continue;
+		}
+		for (q = 0; q < o->patches->n; q++) {
+			const pl_patch *p = &o->patches->patch[q];
+			for (i = 0; i <= n; i++)
+				for (j = 0; j <= n; j++) {
+					pl_vec3 pw;
+					pl_nvec3 nw;
+					pl_q30 st[2];
+					pl_dice_point(p, n, i, j, &pw, &nw, st);
+					if (pl_camera_to_eye(&dv->cam, pw, &g[i * (n + 1) + j]))
+						return PL_ERR_RANGE;
+				}
+			for (i = 0; i < n; i++)
+				for (j = 0; j < n; j++) {
+					/* the cells' triangles (a, b, c), (a, c, d) as the method draws them */
+					e[0] = g[i * (n + 1) + j];
+					e[1] = g[(i + 1) * (n + 1) + j];
+					e[2] = g[(i + 1) * (n + 1) + j + 1];
+					depth_poly(&zb, dv, e, 3);
+					e[1] = e[2];
+					e[2] = g[i * (n + 1) + j + 1];
+					depth_poly(&zb, dv, e, 3);
+				}
+		}
+	}
+	pl_arena_release(fr->arena, mark);
+	return 0;
 }
 
 const pl_method pl_method_zbuffer = {
