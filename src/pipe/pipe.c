@@ -224,8 +224,6 @@ static void shade_resolved(pl_frame *fr)
 		uint32_t id = fl->id[x];
 		if (!id || fl->lit[x] == LIT_DIRECT)
 			continue;   /* empty, or put DIRECT: its colour is in acc already */
-			fr->pipe.cov[x] = PL_C_ONE;
-		}
 		if (fl->lit[x]) {
 			c[0] = fl->rgb[3 * x];
 			c[1] = fl->rgb[3 * x + 1];
@@ -330,9 +328,6 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
 	if ((sp->interp | sp->array) & PL_SPAN_RGB) {
 		span_rgb(sp, i, c);
 		if (has_n) {
-		pl_q30 st[2];
-		span_st(sp, i, st);
-	}
 			pl_nvec3 v = pl_frame_view_dir(fr, x * PL_Q16_ONE + PL_Q16_ONE / 2,
 			                               fr->pipe.y * PL_Q16_ONE + PL_Q16_ONE / 2);
 			if ((int64_t)n->x * v.x + (int64_t)n->y * v.y + (int64_t)n->z * v.z < 0) {

@@ -152,13 +152,12 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	for (k = 0; k < 3; k++)
 		if (o->background[k] > PL_C_ONE)
 			return PL_ERR_ARG;
-	return pl_scene_check(scene);
-}
 	if ((o->shadows && (!o->shadows->init || !o->shadows->arena_bytes)) ||
 	    o->shadow_w < 0 || o->shadow_h < 0 || o->shadow_w > PL_MAX_WIDTH ||
 	    o->shadow_h > PL_MAX_HEIGHT || o->shadow_bias < 0 || o->pcf > 15 || o->depth > 16)
 		return PL_ERR_ARG;
-		return PL_ERR_ARG;
+	return pl_scene_check(scene);
+}
 
 static int frame_init(pl_frame *fr, const pl_scene *scene, const pl_view *view,
                       const pl_render_opts *opts, const pl_port *port, pl_arena *arena,
@@ -212,12 +211,11 @@ int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *
 	pl_arena_reset_peak(arena);
 	arena->short_by = 0;
 	err = pl_pipe_init(&fr, (fr.method->flags & PL_M_RESOLVE) != 0);
+	if (!err && opts->shadows && !(fr.method->flags & PL_M_SHADES))
+		err = opts->shadows->init(&fr);
 	if (!err) {
 		fi.width = fr.width;
 		fi.height = fr.height;
-	if (!err)
-	if (!err && opts->shadows && !(fr.method->flags & PL_M_SHADES))
-		err = opts->shadows->init(&fr);
 		fi.format = port->format;
 		fi.order = port->order;
 		fi.line_bytes = fr.pipe.line_bytes;
