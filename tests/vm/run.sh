@@ -29,6 +29,11 @@ final() {   # final RESULTS-FILE
 		line="$line $p=$v"
 	done
 	if [ -f "$1" ] && grep -q '^\(vm-run\|timeout\|protocol\) FAIL' "$1"; then bad=1; fi
+	if [ $bad = 1 ]; then
+		# What failed, for a CI log: the failed checks and the end of each console.
+		grep -h 'FAIL' "$VM"/run/console-*.log "$VM"/run/host-*.log 2>/dev/null | head -40 >&2
+		for c in "$VM"/run/console-*.log; do [ -f "$c" ] && { echo "--- tail of $c" >&2; tail -15 "$c" >&2; }; done
+	fi
 	echo "vm-test: took $(( $(date +%s) - T0 )) s; details in $VM/run/" >&2
 	echo "$line"
 	exit $bad
