@@ -138,14 +138,15 @@ size_t pl_scene_triangles_bytes(const pl_frame *fr);
 **    entered yet in this pass (call it for each row of the pass in turn; rows
 **    increase). Retiring a primitive after its last row is the method's job (it
 **    knows y1).
-** 3. The active set lives in a pool (pl_pool): fixed 16-byte units carved from
+** 3. The active set lives in a pool (pl_pool): fixed 8-byte units carved from
 **    the top of the arena on demand, with a free list per block size, so blocks
 **    can be given back in any order (a face after its last row, a patch's grid
 **    line once the cells using it are built). The arena peak is then the largest
 **    active set, not the scene. pl_pool_reset() frees everything at once (the
 **    start of a pass). The pool must be the last thing carved from the arena
 **    while it is in use (it grows at the top); handles are 15-bit unit numbers
-**    (1 .. 32767; 0 is NULL), so one pool holds at most 512 KiB.
+**    (1 .. 32767; 0 is NULL), so one pool holds at most 256 KiB (PL_POOL_UNIT,
+**    8 bytes unless PL_ARENA_ALIGN is larger, can be raised with -D).
 **
 ** A patch method uses it like this (Watkins does the same with faces):
 **
@@ -200,10 +201,12 @@ void pl_yscan_pass(pl_yscan *ys, int p);
 void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b);
 
 /* The pool of the active set. */
-#define PL_POOL_UNIT 16u
+#ifndef PL_POOL_UNIT
+#define PL_POOL_UNIT (PL_ARENA_ALIGN > 8 ? (unsigned)PL_ARENA_ALIGN : 8u)
+#endif
 #define PL_POOL_MAX_UNITS 32767u
 #define PL_POOL_CLASSES 12
-#define PL_POOL_SMALL 16         /* blocks under 16 units have a free list each */
+#define PL_POOL_SMALL 32         /* blocks under 32 units have a free list each */
 
 typedef struct pl_pool {
 	pl_arena *arena;
@@ -214,7 +217,7 @@ typedef struct pl_pool {
 	uint16_t cls_size[PL_POOL_CLASSES];  /* block size (units) of each free list */
 	uint16_t cls_head[PL_POOL_CLASSES];  /* first free block of that size, 0 = none */
 	int ncls;
-	uint16_t small[PL_POOL_SMALL];       /* free lists of blocks of 1..15 units */
+	uint16_t small[PL_POOL_SMALL];       /* free lists of blocks of 1..31 units */
 } pl_pool;
 
 /* An empty pool growing at the current top of `a`. */

@@ -59,8 +59,16 @@ typedef struct wvert {
 	int32_t a[3];
 } wvert;
 
-/* A vertex before clipping (eye space). Same size as wvert: grid lines hold
-** either, depending on whether the patch needs clipping. */
+/* A grid vertex as a line keeps it: 16 bytes, the attributes packed in 32 bits
+** (colour 3 x 10 bits, normal 3 x 10 bits signed, (s, t) 2 x 16 bits). */
+typedef struct lvert {
+	pl_q16 x, y;
+	pl_depth z;
+	uint32_t pk;
+} lvert;
+
+/* A vertex before clipping (eye space). Grid lines of patches that need
+** clipping hold these instead. */
 typedef struct cvert {
 	pl_vec3 e;
 	int32_t a[3];
@@ -69,18 +77,29 @@ typedef struct cvert {
 /* A triangle. Depth plane D(px, py) = zr + (za (px - xr) + zb (py - yr)) 2^zsh in
 ** window depth * 2^8 at pixel centres; attribute k (Q30) at a pixel centre is
 ** av[k] 2^16 + (aa[k] (px - xr) + ab[k] (py - yr)) 2^ash. */
-typedef struct wface {
-	int64_t zr;
+typedef struct wface {       /* 32 bytes; the material follows from the id */
+	uint32_t zr;            /* depth at the reference pixel (window depth units) */
 	int32_t za, zb;
-	uint16_t id, sub;       /* primitive id; triangle number in it (depth ties) */
+	uint16_t id;            /* primitive id */
 	int16_t xr, yr;         /* reference pixel */
-	uint16_t mat;
-	uint8_t zsh, ash;
 	int16_t av[3];          /* Q14 */
-	int16_t aa[3], ab[3];
-	uint8_t refs;           /* edge slots referring to this face */
-	int8_t cnt;             /* inside count while a row is walked */
+	int8_t aa[3], ab[3];    /* slopes, 7 bits and a shared exponent */
+	uint8_t sh;             /* zsh (low 4 bits), ash - 8 (high 4 bits) */
+	uint8_t rc;             /* edge slots referring to the face (low 3 bits),
+	                           inside count + 4 while a row is walked (high) */
 } wface;
+
+#define ZSH(f) ((unsigned)((f)->sh & 15u))
+#define ASH(f) (8u + ((unsigned)(f)->sh >> 4))
+static inline unsigned frefs(const wface *f) { return f->rc & 7u; }
+static inline void frefs_add(wface *f, int d) { f->rc = (uint8_t)((f->rc & ~7u) | ((f->rc + (unsigned)d) & 7u)); }
+static inline int fcnt(const wface *f) { return (int)(f->rc >> 3) - 4; }
+static inline int fcnt_add(wface *f, int d)
+{
+	int c = fcnt(f) + d;
+	f->rc = (uint8_t)((f->rc & 7u) | ((unsigned)(c + 4) << 3));
+	return c;
+}
 
 /* An edge: x at the current row and its step per row (Q16 pixels), its last
 ** row, and the faces on its sides. A face slot holds the face's handle, with
@@ -101,8 +120,11 @@ typedef struct wpatch {
 	const pl_patch *p;
 	uint16_t next;          /* next active patch */
 	uint16_t id, mat;
-	uint16_t dir;           /* lines are s = const (0) or t = const (1) */
-	uint16_t clip;          /* grid points are eye space: cells are clipped */
+	uint8_t dir;            /* lines are s = const (0) or t = const (1) */
+	uint8_t clip;           /* grid points are eye space: cells are clipped */
+	uint8_t compact;        /* cells are (uint8 cell, uint8 row - cbase) */
+	uint8_t pad;
+	int16_t cbase;
 	uint32_t ncell, cur;    /* cells that enter; next to enter */
 	uint32_t bytes;         /* size of this block */
 } wpatch;
@@ -276,12 +298,60 @@ static int nattr_of(int kind)
 	return kind == AT_NONE ? 0 : kind == AT_ST ? 2 : 3;
 }
 
+static uint32_t pack_attrs(int kind, const int32_t a[3])
+{
+	int k;
+	uint32_t v = 0;
+	if (kind == AT_RGB) {
+		for (k = 0; k < 3; k++) {
+			int64_t c = pl_rshr64(a[k], 20);           /* Q30 -> 10 bits */
+			v |= (uint32_t)(c < 0 ? 0 : c > 1023 ? 1023 : c) << (10 * k);
+		}
+	} else if (kind == AT_NRM) {
+		for (k = 0; k < 3; k++) {
+			int64_t c = pl_rshr64((int64_t)a[k] * 511, 30);   /* [-1, 1] -> +-511 */
+			v |= ((uint32_t)(c < -511 ? -511 : c > 511 ? 511 : c) & 1023u) << (10 * k);
+		}
+	} else if (kind == AT_ST) {
+		for (k = 0; k < 2; k++) {
+			int64_t c = pl_rshr64(a[k], 14);           /* Q30 [0, 1] -> 16 bits */
+			v |= (uint32_t)(c < 0 ? 0 : c > 65535 ? 65535 : c) << (16 * k);
+		}
+	}
+	return v;
+}
+
+static void unpack_attrs(int kind, uint32_t v, int32_t a[3])
+{
+	int k;
+	a[0] = a[1] = a[2] = 0;
+	if (kind == AT_RGB) {
+		for (k = 0; k < 3; k++) {
+			int32_t c = (int32_t)((v >> (10 * k)) & 1023u);
+			a[k] = c * 1049601;                         /* c / 1023 in Q30 */
+		}
+	} else if (kind == AT_NRM) {
+		for (k = 0; k < 3; k++) {
+			int32_t c = (int32_t)((v >> (10 * k)) & 1023u);
+			if (c > 511)
+				c -= 1024;
+			a[k] = c * 2101253;                         /* c / 511 in Q30 */
+		}
+	} else if (kind == AT_ST) {
+		for (k = 0; k < 2; k++) {
+			int32_t c = (int32_t)((v >> (16 * k)) & 65535u);
+			a[k] = c == 65535 ? PL_Q30_ONE : c * 16384;
+		}
+	}
+}
+
 /* ---- faces and edges ----------------------------------------------------- */
 
 static void free_face_ref(wk *w, uint32_t fh)
 {
 	wface *f = FACE(w, fh);
-	if (--f->refs == 0)
+	frefs_add(f, -1);
+	if (frefs(f) == 0)
 		pl_pool_free(&w->pool, fh, sizeof(wface));
 }
 
@@ -403,9 +473,9 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 	e->f[1] = (uint16_t)s1;
 	e->aux = (uint16_t)r0;
 	if (s0)
-		FACE(w, FACE_H(s0))->refs++;
+		frefs_add(FACE(w, FACE_H(s0)), 1);
 	if (s1)
-		FACE(w, FACE_H(s1))->refs++;
+		frefs_add(FACE(w, FACE_H(s1)), 1);
 	if (r0 <= w->row)
 		return edge_activate(w, eh);
 	return pend_push(w, eh);
@@ -471,11 +541,12 @@ static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *
 		g[0] = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
 		g[1] = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 40);
 		s = fit_shift(g, 2, INT32_MAX);
-		f->zsh = (uint8_t)s;
+		f->sh = (uint8_t)s;        /* s <= 9 */
 		f->za = (int32_t)(s ? pl_rshr64(g[0], s) : g[0]);
 		f->zb = (int32_t)(s ? pl_rshr64(g[1], s) : g[1]);
 		/* |g| <= 2^40, |dxq| <= 2^16, |dyq| <= 2^22 */
-		f->zr = (int64_t)v0->z * 256 + pl_asr64(g[0] * dxq + g[1] * dyq, 16);
+		f->zr = (uint32_t)clamp64((int64_t)v0->z + pl_asr64(g[0] * dxq + g[1] * dyq + ((int64_t)1 << 23), 24),
+		                          0, UINT32_MAX);
 	}
 	for (k = 0; k < na; k++) {
 		/* Q30 per pixel = (cross term / det) * 16 */
@@ -484,14 +555,16 @@ static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *
 		ga[2 * k + 1] = scaled_div(ex1 * d2 - ex2 * d1, det, 4, INT32_MAX);
 	}
 	{
-		unsigned s = na ? fit_shift(ga, 2 * na, 32767) : 0;
-		f->ash = (uint8_t)s;
+		unsigned s = na ? fit_shift(ga, 2 * na, 127) : 0;
+		if (s < 8)
+			s = 8;                  /* slopes under 2^-15 per pixel are lost (< 1e-4 a frame) */
+		f->sh = (uint8_t)(f->sh | ((s - 8) << 4));   /* s <= 24 */
 		for (k = 0; k < 3; k++) {
 			if (k < na) {
 				int64_t v = (int64_t)v0->a[k] + pl_asr64(ga[2 * k] * dxq + ga[2 * k + 1] * dyq, 16);
 				f->av[k] = (int16_t)clamp64(pl_rshr64(v, 16), -32767, 32767);
-				f->aa[k] = (int16_t)(s ? pl_rshr64(ga[2 * k], s) : ga[2 * k]);
-				f->ab[k] = (int16_t)(s ? pl_rshr64(ga[2 * k + 1], s) : ga[2 * k + 1]);
+				f->aa[k] = (int8_t)clamp64(s ? pl_rshr64(ga[2 * k], s) : ga[2 * k], -127, 127);
+				f->ab[k] = (int8_t)clamp64(s ? pl_rshr64(ga[2 * k + 1], s) : ga[2 * k + 1], -127, 127);
 			} else {
 				f->av[k] = f->aa[k] = f->ab[k] = 0;
 			}
@@ -504,7 +577,7 @@ static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *
 static void face_const(wface *f, const pl_c15 c[3])
 {
 	int k;
-	f->ash = 0;
+	f->sh = (uint8_t)(f->sh & 15u);
 	for (k = 0; k < 3; k++) {
 		f->av[k] = (int16_t)(c[k] >> 1);
 		f->aa[k] = f->ab[k] = 0;
@@ -562,7 +635,7 @@ static int add_tri(wk *w, uint32_t fh, const wvert *a, const wvert *b, const wve
 	t->y[0] = a->y; t->y[1] = b->y; t->y[2] = c->y;
 	t->next = (uint16_t)w->tris;
 	w->tris = h;
-	FACE(w, fh)->refs++;
+	frefs_add(FACE(w, fh), 1);
 	return 0;
 }
 
@@ -584,10 +657,7 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 			continue;
 		}
 		f->id = fi->id;
-		f->sub = (uint16_t)(fi->sub + (uint32_t)i - 1);
-		f->mat = fi->mat;
-		f->refs = 0;
-		f->cnt = 0;
+		f->rc = 4u << 3;   /* no edges yet, count 0 */
 		if (fi->mode == PL_SHADE_FLAT) {
 			pl_c15 c[3];
 			if (fi->patch)
@@ -603,7 +673,7 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 			if (fh[i] && (err = add_tri(w, fh[i], &v[0], &v[i], &v[i + 1])))
 				return err;
 		for (i = 1; i + 1 < m; i++)
-			if (fh[i] && FACE(w, fh[i])->refs == 0)
+			if (fh[i] && frefs(FACE(w, fh[i])) == 0)
 				pl_pool_free(&w->pool, fh[i], sizeof(wface));
 		return 0;
 	}
@@ -625,7 +695,7 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 	}
 	/* faces no edge refers to (all their edges horizontal or past) */
 	for (i = 1; i + 1 < m; i++)
-		if (fh[i] && FACE(w, fh[i])->refs == 0)
+		if (fh[i] && frefs(FACE(w, fh[i])) == 0)
 			pl_pool_free(&w->pool, fh[i], sizeof(wface));
 	return 0;
 }
@@ -727,6 +797,18 @@ static void prim_locate(const wk *w, uint32_t k, uint32_t *o, uint32_t *i)
 	}
 	*o = lo;
 	*i = k - w->obj_first[lo];
+}
+
+/* The material of face f (from its primitive id). */
+static const pl_material *face_mat(const wk *w, const wface *f)
+{
+	uint32_t o, i;
+	const pl_object *ob;
+	prim_locate(w, (uint32_t)f->id - 1, &o, &i);
+	ob = &w->sc->obj[o];
+	if (ob->mesh)
+		return &w->sc->mat[ob->mesh->face_mat ? ob->mesh->face_mat[i] : ob->mesh->mat];
+	return &w->sc->mat[ob->patches->patch_mat ? ob->patches->patch_mat[i] : ob->patches->mat];
 }
 
 /* Eye-space corners of mesh face f; 0 or PL_ERR_RANGE. */
@@ -1027,10 +1109,12 @@ static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positio
 			cv->e = e;
 			vert_attrs(w, &fi, e, nrm, st, cv->a);
 		} else {
-			wvert *v = (wvert *)out + m;
+			lvert *v = (lvert *)out + m;
+			int32_t at[3];
 			if (pl_camera_project(cam, e, &v->x, &v->y, &v->z))
 				return 1;
-			vert_attrs(w, &fi, e, nrm, st, v->a);
+			vert_attrs(w, &fi, e, nrm, st, at);
+			v->pk = pack_attrs(attr_kind(fi.mode, 1), at);
 		}
 	}
 	return 0;
@@ -1038,19 +1122,35 @@ static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positio
 
 static inline uint16_t *patch_lines(wpatch *ps) { return (uint16_t *)(ps + 1); }
 static inline uint16_t *patch_lref(wpatch *ps, uint32_t n) { return patch_lines(ps) + n + 1; }
-static inline wcell *patch_cells(wpatch *ps, uint32_t n)
+static inline unsigned char *patch_cells(wpatch *ps, uint32_t n)
 {
-	return (wcell *)(void *)(patch_lines(ps) + 2 * (n + 1) + ((2 * (n + 1)) & 1));
+	return (unsigned char *)(patch_lines(ps) + 2 * (n + 1) + ((2 * (n + 1)) & 1));
 }
 
-static size_t patch_bytes(uint32_t n, uint32_t ncell)
+/* Cell k of the patch's sorted list: its number, and its first row in *y0. */
+static inline uint32_t cell_at(wpatch *ps, uint32_t n, uint32_t k, int32_t *y0)
 {
-	return sizeof(wpatch) + (2 * ((size_t)n + 1) + 1) * sizeof(uint16_t) + (size_t)ncell * sizeof(wcell);
+	const unsigned char *c = patch_cells(ps, n);
+	if (ps->compact) {
+		*y0 = ps->cbase + c[2 * k + 1];
+		return c[2 * k];
+	} else {
+		wcell w;
+		memcpy(&w, c + 4 * (size_t)k, sizeof w);
+		*y0 = w.y0;
+		return w.cell;
+	}
 }
 
-static size_t line_bytes(uint32_t n)
+static size_t patch_bytes(uint32_t n, uint32_t ncell, int compact)
 {
-	return ((size_t)n + 1) * sizeof(wvert);
+	return sizeof(wpatch) + (2 * ((size_t)n + 1) + 1) * sizeof(uint16_t) +
+	       (size_t)ncell * (compact ? 2 : sizeof(wcell));
+}
+
+static size_t line_bytes(uint32_t n, int clip)
+{
+	return ((size_t)n + 1) * (clip ? sizeof(cvert) : sizeof(lvert));
 }
 
 /* Sets up patch q of object o when the scan reaches its hull: first rows of its
@@ -1072,11 +1172,12 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	tmp.mat = ob->patches->patch_mat ? ob->patches->patch_mat[q] : ob->patches->mat;
 	if ((err = patch_hull_rows(w, p, &hy0, &hy1, &clip)))
 		return err;
-	tmp.clip = (uint16_t)(clip || w->sink);
+	tmp.clip = (uint8_t)(clip || w->sink);
 	if (!clip) {
 		/* first rows of the grid points, then of the cells */
 		pl_q16 *gy;
-		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 2 * (size_t)n * n * sizeof(int16_t);
+		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 2 * (size_t)n * n * sizeof(int16_t) +
+		                (size_t)n * n * sizeof(wcell);
 		th = pl_pool_alloc(&w->pool, gbytes);
 		if (!th)
 			return PL_ERR_NOMEM;
@@ -1129,28 +1230,31 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		th = 0;
 		nc = n * n;
 	}
-	nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc));
-	if (!nh) {
-		if (th)
-			pl_pool_free(&w->pool, th, tmp_bytes);
-		return PL_ERR_NOMEM;
-	}
-	ps = pl_pool_ptr(&w->pool, nh);
-	*ps = tmp;
-	ps->ncell = nc;
-	ps->cur = 0;
-	ps->bytes = (uint32_t)patch_bytes(n, nc);
-	memset(patch_lines(ps), 0, 2 * ((size_t)n + 1) * sizeof(uint16_t));
 	{
-		wcell *cl = patch_cells(ps, n);
-		uint16_t *lref = patch_lref(ps, n);
+		wcell *cl;
+		uint16_t *lref;
 		uint32_t c = 0;
-		if (ps->clip) {
+		if (tmp.clip) {
+			tmp.dir = 0;
+			tmp.compact = n <= 16;
+			tmp.cbase = 0;
+			nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc, tmp.compact));
+			if (!nh)
+				return PL_ERR_NOMEM;
+			ps = pl_pool_ptr(&w->pool, nh);
+			*ps = tmp;
 			for (i = 0; i < n * n; i++) {
-				cl[i].cell = (uint16_t)i;
-				cl[i].y0 = 0;
+				unsigned char *cc = patch_cells(ps, n);
+				if (ps->compact) {
+					cc[2 * i] = (unsigned char)i;
+					cc[2 * i + 1] = 0;
+				} else {
+					wcell wc;
+					wc.cell = (uint16_t)i;
+					wc.y0 = 0;
+					memcpy(cc + 4 * (size_t)i, &wc, sizeof wc);
+				}
 			}
-			ps->dir = 0;
 		} else {
 			/* direction: the one whose lines stay alive for fewer rows */
 			int64_t life[2] = { 0, 0 };
@@ -1174,7 +1278,8 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 						life[d] += hi - lo + 1;
 				}
 			}
-			ps->dir = life[1] < life[0] ? 1 : 0;
+			tmp.dir = life[1] < life[0] ? 1 : 0;
+			cl = (wcell *)(void *)(cy0 + 2 * n * n);   /* sorted in the scratch block */
 			for (i = 0; i < n * n; i++)
 				if (cy0[i] >= 0) {
 					/* insertion by first row (cells arrive nearly sorted by row) */
@@ -1187,11 +1292,38 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 					cl[at].y0 = (uint16_t)cy0[i];
 					c++;
 				}
+			/* two bytes a cell when numbers and rows fit */
+			tmp.cbase = (int16_t)(nc ? cl[0].y0 : 0);
+			tmp.compact = n <= 16 && (!nc || cl[nc - 1].y0 - cl[0].y0 <= 255);
+			nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc, tmp.compact));
+			if (!nh) {
+				pl_pool_free(&w->pool, th, tmp_bytes);
+				return PL_ERR_NOMEM;
+			}
+			ps = pl_pool_ptr(&w->pool, nh);
+			*ps = tmp;
+			{
+				unsigned char *cc = patch_cells(ps, n);
+				for (i = 0; i < nc; i++) {
+					if (ps->compact) {
+						cc[2 * i] = (unsigned char)cl[i].cell;
+						cc[2 * i + 1] = (unsigned char)(cl[i].y0 - ps->cbase);
+					} else {
+						memcpy(cc + 4 * (size_t)i, &cl[i], sizeof cl[i]);
+					}
+				}
+			}
 			pl_pool_free(&w->pool, th, tmp_bytes);
 		}
+		ps->ncell = nc;
+		ps->cur = 0;
+		ps->bytes = (uint32_t)patch_bytes(n, nc, ps->compact);
+		memset(patch_lines(ps), 0, 2 * ((size_t)n + 1) * sizeof(uint16_t));
+		lref = patch_lref(ps, n);
 		for (i = 0; i < nc; i++) {
-			uint32_t ci = cl[i].cell / n, cj = cl[i].cell % n;
-			uint32_t l = ps->dir ? cj : ci;
+			int32_t y0;
+			uint32_t cn = cell_at(ps, n, i, &y0);
+			uint32_t l = ps->dir ? cn % n : cn / n;
 			lref[l]++;
 			lref[l + 1]++;
 		}
@@ -1205,7 +1337,7 @@ static int patch_line(wk *w, wpatch *ps, uint32_t l, void **out)
 {
 	uint16_t *lines = patch_lines(ps);
 	if (!lines[l]) {
-		uint32_t h = pl_pool_alloc(&w->pool, line_bytes(w->n));
+		uint32_t h = pl_pool_alloc(&w->pool, line_bytes(w->n, ps->clip));
 		int r;
 		if (!h)
 			return PL_ERR_NOMEM;
@@ -1225,7 +1357,7 @@ static void patch_line_unref(wk *w, wpatch *ps, uint32_t l)
 {
 	uint16_t *lref = patch_lref(ps, w->n), *lines = patch_lines(ps);
 	if (--lref[l] == 0 && lines[l]) {
-		pl_pool_free(&w->pool, lines[l], line_bytes(w->n));
+		pl_pool_free(&w->pool, lines[l], line_bytes(w->n, ps->clip));
 		lines[l] = 0;
 	}
 }
@@ -1260,12 +1392,19 @@ static int enter_cell(wk *w, wpatch *ps, uint32_t c)
 			}
 			err = add_clipped(w, q, 4, &fi);
 		} else {
-			const wvert *A = L0, *B = L1;
+			const lvert *A = L0, *B = L1, *l[4];
 			wvert q[4];
+			int k, kind = attr_kind(fi.mode, 1);
 			if (ps->dir) {
-				q[0] = A[pa]; q[1] = A[pa + 1]; q[2] = B[pa + 1]; q[3] = B[pa];
+				l[0] = &A[pa]; l[1] = &A[pa + 1]; l[2] = &B[pa + 1]; l[3] = &B[pa];
 			} else {
-				q[0] = A[pa]; q[1] = B[pa]; q[2] = B[pa + 1]; q[3] = A[pa + 1];
+				l[0] = &A[pa]; l[1] = &B[pa]; l[2] = &B[pa + 1]; l[3] = &A[pa + 1];
+			}
+			for (k = 0; k < 4; k++) {
+				q[k].x = l[k]->x;
+				q[k].y = l[k]->y;
+				q[k].z = l[k]->z;
+				unpack_attrs(kind, l[k]->pk, q[k].a);
 			}
 			err = add_fan(w, q, 4, &fi);
 		}
@@ -1284,10 +1423,13 @@ static int patches_row(wk *w)
 	uint32_t prev = 0, h = w->patches;
 	while (h) {
 		wpatch *ps = pl_pool_ptr(&w->pool, h);
-		wcell *cl = patch_cells(ps, w->n);
 		int err;
-		while (ps->cur < ps->ncell && (int32_t)cl[ps->cur].y0 <= w->prow) {
-			if ((err = enter_cell(w, ps, cl[ps->cur].cell)))
+		while (ps->cur < ps->ncell) {
+			int32_t y0;
+			uint32_t cn = cell_at(ps, w->n, ps->cur, &y0);
+			if (y0 > w->prow)
+				break;
+			if ((err = enter_cell(w, ps, cn)))
 				return err;
 			ps->cur++;
 		}
@@ -1309,22 +1451,43 @@ static int patches_row(wk *w)
 
 /* ---- the row ----------------------------------------------------------- */
 
-static inline uint32_t face_key(const wface *f)
+/* Ties in depth: by id, then by the plane and shading data, so the winner does
+** not depend on the order faces were met (which differs between passes). */
+static inline int face_before(const wface *f, const wface *g)
 {
-	return (uint32_t)f->id << 16 | f->sub;
+	int k;
+	if (f->id != g->id)
+		return f->id < g->id;
+	if (f->za != g->za)
+		return f->za < g->za;
+	if (f->zb != g->zb)
+		return f->zb < g->zb;
+	if (f->zr != g->zr)
+		return f->zr < g->zr;
+	for (k = 0; k < 3; k++) {
+		if (f->av[k] != g->av[k])
+			return f->av[k] < g->av[k];
+		if (f->aa[k] != g->aa[k])
+			return f->aa[k] < g->aa[k];
+		if (f->ab[k] != g->ab[k])
+			return f->ab[k] < g->ab[k];
+	}
+	if (f->xr != g->xr)
+		return f->xr < g->xr;
+	return f->yr < g->yr;
 }
 
 /* Depth of face f at pixel px of sub-row v, minus its reference sub-row. */
 static inline int64_t face_depth(const wface *f, int32_t px, int32_t dv)
 {
-	return f->zr + ((int64_t)f->za * (px - f->xr) + (int64_t)f->zb * dv) * pow2(f->zsh);
+	return (int64_t)f->zr * 256 + ((int64_t)f->za * (px - f->xr) + (int64_t)f->zb * dv) * pow2(ZSH(f));
 }
 
 /* f in front of g at pixel x of sub-row v (ties by key). */
 static inline int in_front_v(const wface *f, const wface *g, int32_t x, int32_t v, int32_t naa)
 {
 	int64_t a = face_depth(f, x, v - f->yr * naa), b = face_depth(g, x, v - g->yr * naa);
-	return a < b || (a == b && face_key(f) < face_key(g));
+	return a < b || (a == b && face_before(f, g));
 }
 
 static inline int in_front(const wk *w, const wface *f, const wface *g, int32_t x)
@@ -1346,20 +1509,20 @@ static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode,
 	pl_span sp;
 	int32_t y = w->row - f->yr * w->naa, k;   /* sub-rows from the reference */
 	int kind;
-	int64_t sa = pow2(f->ash);
+	int64_t sa = pow2(ASH(f));
 	memset(&sp, 0, sizeof sp);
 	sp.y = w->prow;
 	sp.x0 = x0;
 	sp.x1 = x1;
 	sp.id = f->id;
-	sp.mat = &w->sc->mat[f->mat];
+	sp.mat = face_mat(w, f);
 	sp.interp = PL_SPAN_Z;
 	if (cover) {
 		sp.interp |= PL_SPAN_COVER;
 		sp.cover = cover;
 	}
 	sp.z = face_depth(f, x0, y) * 256;
-	sp.dz = (int64_t)f->za * pow2(f->zsh) * 256;
+	sp.dz = (int64_t)f->za * pow2(ZSH(f)) * 256;
 	{
 		/* the face's shading: which attribute it carries depends on the primitive */
 		uint32_t o, i;
@@ -1455,11 +1618,11 @@ static void put_piece(wk *w, pend_emit *pe, uint32_t fh, int32_t x0, int32_t x1)
 static int32_t cross_px(const wk *w, const wface *f, const wface *g, int32_t x0)
 {
 	int64_t g0 = depth_at(w, f, x0) - depth_at(w, g, x0);   /* >= 0 */
-	int64_t s = (int64_t)f->za * pow2(f->zsh) - (int64_t)g->za * pow2(g->zsh);   /* < 0 */
+	int64_t s = (int64_t)f->za * pow2(ZSH(f)) - (int64_t)g->za * pow2(ZSH(g));   /* < 0 */
 	int64_t k;
 	if (s >= 0)
 		return x0 + 1;   /* cannot happen for exact affine depths */
-	if (face_key(f) < face_key(g))
+	if (face_before(f, g))
 		k = (g0 + (-s) - 1) / (-s);   /* g0 + s k <= 0 */
 	else
 		k = g0 / (-s) + 1;            /* g0 + s k < 0 */
@@ -1470,7 +1633,7 @@ static int32_t cross_px(const wk *w, const wface *f, const wface *g, int32_t x0)
 
 static inline int face_opaque(const wk *w, const wface *f)
 {
-	return w->sc->mat[f->mat].transmit <= 0;
+	return face_mat(w, f)->transmit <= 0;
 }
 
 /* Transparency (Coviak 1981, 4.2: "points must be written ... from back to
@@ -1631,20 +1794,20 @@ static int64_t depth_q16(const wk *w, const wface *f, int64_t x)
 	int64_t px = pl_asr64(x - PL_Q16_ONE / 2, 16);
 	int64_t fr = x - (px * PL_Q16_ONE + PL_Q16_ONE / 2);      /* [0, 2^16) */
 	return depth_at(w, f, (int32_t)clamp64(px, -65536, 65536)) +
-	       pl_asr64((int64_t)f->za * pow2(f->zsh) * fr, 16);
+	       pl_asr64((int64_t)f->za * pow2(ZSH(f)) * fr, 16);
 }
 
 static int front_q16(const wk *w, const wface *f, const wface *g, int64_t x)
 {
 	int64_t a = depth_q16(w, f, x), b = depth_q16(w, g, x);
-	return a < b || (a == b && face_key(f) < face_key(g));
+	return a < b || (a == b && face_before(f, g));
 }
 
 /* Where f gets in front of g in (xa, xb) (Q16), given g in front at xa. */
 static int64_t cross_q16(const wk *w, const wface *f, const wface *g, int64_t xa)
 {
 	int64_t g0 = depth_q16(w, f, xa) - depth_q16(w, g, xa);
-	int64_t ds = (int64_t)f->za * pow2(f->zsh) - (int64_t)g->za * pow2(g->zsh);
+	int64_t ds = (int64_t)f->za * pow2(ZSH(f)) - (int64_t)g->za * pow2(ZSH(g));
 	if (ds >= 0)
 		return xa + 1;
 	return xa + 1 + scaled_div(g0, -ds, 16, (int64_t)1 << 40);
@@ -1655,12 +1818,12 @@ static void face_colour(wk *w, const wface *f, int32_t x, pl_c15 out[3])
 {
 	pl_frame *fr = w->fr;
 	int32_t dv = w->row - f->yr * w->naa;
-	int64_t sa = pow2(f->ash), v[3];
+	int64_t sa = pow2(ASH(f)), v[3];
 	uint32_t o, i;
 	pl_shading mode;
 	const pl_patch *patch = NULL;
 	int k, kind;
-	const pl_material *m = &w->sc->mat[f->mat];
+	const pl_material *m = face_mat(w, f);
 	prim_locate(w, (uint32_t)f->id - 1, &o, &i);
 	if (w->sc->obj[o].mesh) {
 		mode = fr->shade_mesh;
@@ -1755,7 +1918,7 @@ static void stack_aa(wk *w, const uint16_t *ord, uint32_t op, uint32_t n, int64_
 		}
 		for (i = op < n ? op : n; i > 0; i--) {
 			const wface *f = FACE(w, ord[i - 1]);
-			int64_t al = (PL_C_ONE - ((int64_t)w->sc->mat[f->mat].transmit >> 15));
+			int64_t al = (PL_C_ONE - ((int64_t)face_mat(w, f)->transmit >> 15));
 			pl_c15 t[3];
 			face_colour(w, f, x, t);
 			for (k = 0; k < 3; k++)
@@ -1775,11 +1938,11 @@ static void stack_aa(wk *w, const uint16_t *ord, uint32_t op, uint32_t n, int64_
 	sp.x0 = p0;
 	sp.x1 = p1 + 1;
 	sp.id = FACE(w, ord[0])->id;
-	sp.mat = &w->sc->mat[FACE(w, ord[0])->mat];
+	sp.mat = face_mat(w, FACE(w, ord[0]));
 	sp.array = PL_SPAN_RGB | PL_SPAN_COVER;
 	sp.interp = PL_SPAN_Z;
 	sp.z = depth_at(w, FACE(w, ord[0]), p0) * 256;
-	sp.dz = (int64_t)FACE(w, ord[0])->za * pow2(FACE(w, ord[0])->zsh) * 256;
+	sp.dz = (int64_t)FACE(w, ord[0])->za * pow2(ZSH(FACE(w, ord[0]))) * 256;
 	sp.rgba = w->aa_rgb + 3 * p0;
 	sp.cova = w->aa_cov + p0;
 	pl_line_put(fr, &sp, PL_PUT_ADD);
@@ -1876,9 +2039,9 @@ static int walk_row_aa(wk *w)
 				continue;
 			f = FACE(w, FACE_H(sl));
 			if (sl & FACE_OUT) {
-				if (--f->cnt == 0)
+				if (fcnt_add(f, -1) == 0)
 					present_remove(w, FACE_H(sl));
-			} else if (++f->cnt == 1 && (err = present_add(w, FACE_H(sl)))) {
+			} else if (fcnt_add(f, 1) == 1 && (err = present_add(w, FACE_H(sl)))) {
 				return err;
 			}
 		}
@@ -1886,7 +2049,7 @@ static int walk_row_aa(wk *w)
 			prev = x;
 	}
 	for (i = 0; i < w->npres; i++)
-		FACE(w, w->pres[i])->cnt = 0;
+		fcnt_add(FACE(w, w->pres[i]), -fcnt(FACE(w, w->pres[i])));
 	w->npres = 0;
 	if (pc.fh)
 		emit_aa(w, pc.fh, pc.xa, pc.xb);
@@ -2030,9 +2193,9 @@ static int walk_row(wk *w, int coherent)
 				continue;
 			f = FACE(w, FACE_H(sl));
 			if (sl & FACE_OUT) {
-				if (--f->cnt == 0)
+				if (fcnt_add(f, -1) == 0)
 					present_remove(w, FACE_H(sl));
-			} else if (++f->cnt == 1 && (err = present_add(w, FACE_H(sl)))) {
+			} else if (fcnt_add(f, 1) == 1 && (err = present_add(w, FACE_H(sl)))) {
 				return err;
 			}
 		}
@@ -2044,7 +2207,7 @@ static int walk_row(wk *w, int coherent)
 	}
 	/* faces still counted (an edge pair clipped by rounding): reset */
 	for (i = 0; i < w->npres; i++)
-		FACE(w, w->pres[i])->cnt = 0;
+		fcnt_add(FACE(w, w->pres[i]), -fcnt(FACE(w, w->pres[i])));
 	w->npres = 0;
 	if (pe.fh)
 		emit(w, pe.fh, pe.x0, pe.x1);
@@ -2163,7 +2326,7 @@ static inline int64_t depth_px(const wk *w, uint32_t fh, int32_t x, int32_t y)
 static int front_px(const wk *w, uint32_t a, uint32_t b, int32_t x, int32_t y)
 {
 	int64_t da = depth_px(w, a, x, y), db = depth_px(w, b, x, y);
-	return da < db || (da == db && face_key(FACE(w, a)) < face_key(FACE(w, b)));
+	return da < db || (da == db && face_before(FACE(w, a), FACE(w, b)));
 }
 
 static int window(wk *w, wband *b, int32_t x0, int32_t i0, int32_t x1, int32_t i1,
@@ -2552,15 +2715,15 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 			total += o->patches->n;
 			faces += 2 * cells * 7;                  /* clipped cells fan up to 7 */
 			edges += cells * 16;
-			pool += o->patches->n * (patch_bytes(n, n * n) + PL_POOL_UNIT +
-			                         ((size_t)n + 1) * (line_bytes(n) + PL_POOL_UNIT) +
+			pool += o->patches->n * (patch_bytes(n, n * n, 0) + PL_POOL_UNIT +
+			                         ((size_t)n + 1) * (line_bytes(n, 1) + PL_POOL_UNIT) +
 			                         ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 4 * (size_t)n * n +
 			                         PL_POOL_UNIT);
 		}
 	}
 	b += cn + ((size_t)n + 1) * 8 * sizeof(int32_t) + pl_yscan_bytes(fr, total);
 	pool += faces * ((sizeof(wface) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT) +
-	        edges * PL_POOL_UNIT;
+	        edges * ((sizeof(wedge) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT);
 	/* the AEL, pending heap and present set, grown by doubling */
 	pool += 3 * (4 * (edges + faces) * sizeof(uint16_t) + 64 * sizeof(uint16_t));
 	return b + pool + PL_POOL_UNIT;

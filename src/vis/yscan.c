@@ -97,9 +97,9 @@ void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b)
 }
 
 /* ---- the pool ----
-** Units are PL_POOL_UNIT bytes (a multiple of PL_ARENA_ALIGN up to 16; larger
-** alignments are handled by carving whole units only, so consecutive carves stay
-** contiguous). Free blocks of one size are chained through their first uint16. */
+** Units are PL_POOL_UNIT bytes, a multiple of PL_ARENA_ALIGN, so consecutive
+** carves stay contiguous. Free blocks of one size are chained through their
+** first uint16. */
 
 void pl_pool_init(pl_pool *p, pl_arena *a)
 {
