@@ -4,7 +4,8 @@
 ** Modules (one header each under patchline/): fixed (Q formats), arena (caller
 ** memory), geom (vectors, matrices, camera, clipping), patch (cubics, Bezier and
 ** Coons patches), scene (meshes, patch sets, materials), shade (lights, eq. 3.4),
-** pixel (formats, dithering), port (where lines go), render (one frame).
+** pixel (formats, dithering), port (where lines go), render (one frame),
+** analysis (surface analysis modes).
 */
 #ifndef PATCHLINE_H
 #define PATCHLINE_H
@@ -44,5 +45,6 @@ const char *pl_err_str(int err);
 #include "patchline/pixel.h"
 #include "patchline/port.h"
 #include "patchline/render.h"
+#include "patchline/analysis.h"
 
 #endif

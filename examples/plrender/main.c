@@ -255,6 +255,8 @@ int main(int argc, char **argv)
 	pl_view view;
 	pl_render_opts ro;
 	plr_aux aux;
+	pl_analysis an;
+	plr_ana_cap acap;
 	uint8_t *frame = NULL;
 	size_t stride;
 	int rc = plr_parse_args(argc, argv, &o);
@@ -268,6 +270,7 @@ int main(int argc, char **argv)
 		return PLR_EXIT_FAIL;
 	}
 	memset(&aux, 0, sizeof aux);
+	memset(&acap, 0, sizeof acap);
 	pl_render_opts_default(&ro);
 	ro.method = o.method ? o.method : pl_method_for_scene(&fs.scene);
 	ro.shading = o.shading;
@@ -291,6 +294,10 @@ int main(int argc, char **argv)
 	}
 	if (setup_view(&o, &fs, &view) || setup_lighting(&o, &fs, &ro.lighting))
 		goto out;
+	if (plr_analysis_setup(&o, &fs, &an))
+		goto out;
+	if (o.ana.mode)
+		ro.analysis = &an;
 	rc = PLR_EXIT_FAIL;
 	if (plr_aux_init(&aux, &o)) {
 		plr_error("out of memory");
@@ -300,6 +307,10 @@ int main(int argc, char **argv)
 		ro.aux = plr_aux_line;
 		ro.aux_ctx = &aux;
 	}
+	if (plr_ana_cap_init(&acap, &o, &ro)) {
+		plr_error("out of memory");
+		goto out;
+	}
 	stride = pl_format_line_bytes(o.format, o.width);
 	frame = calloc((size_t)o.height, stride ? stride : 1);
 	if (!frame) {
@@ -308,12 +319,13 @@ int main(int argc, char **argv)
 	}
 	if (render(&o, &fs, &view, &ro, frame, stride))
 		goto out;
-	if (plr_write_outputs(&o, &aux, frame, stride))
+	if (plr_write_outputs(&o, &aux, frame, stride) || plr_ana_cap_write(&acap, &o))
 		goto out;
 	rc = PLR_EXIT_OK;
 out:
 	free(frame);
 	plr_aux_free(&aux);
+	plr_ana_cap_free(&acap);
 	pl_file_scene_free(&fs);
 	plr_opts_free(&o);
 	return rc;

@@ -16,6 +16,20 @@
 /* Exit codes. */
 enum { PLR_GO = -1, PLR_EXIT_OK = 0, PLR_EXIT_FAIL = 1, PLR_EXIT_USAGE = 2 };
 
+/* The surface-analysis options (analysis.c), world units; 0 = the default. */
+typedef struct plr_analysis {
+	int mode;                     /* --analysis (pl_analysis_mode), 0: off */
+	const char *out;              /* --analysis-out FILE.pfm */
+	int have_range, have_pull, have_lines, have_pct;
+	double range[2];              /* --range LO,HI */
+	double pull[3], lines[3];     /* --pull, --lines */
+	double draft, stripe;         /* --draft DEG, --stripe V */
+	unsigned bands, pct;          /* --bands N, --pct P */
+	double tol[3];                /* --cont-tol G0,G1,G2 */
+	double border_px;             /* --border-px */
+	int no_legend;                /* --no-legend */
+} plr_analysis;
+
 /* Everything the command line says, in world units. */
 typedef struct plr_opts {
 	const char **scenes;          /* SCENE arguments ("teapot" = built-in), argv's strings */
@@ -48,6 +62,7 @@ typedef struct plr_opts {
 	unsigned repeat;              /* --repeat */
 	int stats;                    /* --stats */
 	int progress;                 /* --progress 1, --no-progress 0, -1: when stderr is a tty */
+	plr_analysis ana;             /* --analysis and its options */
 } plr_opts;
 
 /* Prints "plrender: ..." and a newline on stderr. */
@@ -78,6 +93,33 @@ void plr_aux_free(plr_aux *a);
 void plr_aux_line(void *ctx, int32_t y, const pl_aux_line *line);
 /* Writes -o, --id-out, --normal-out. Returns 0 or the first error (printed). */
 int plr_write_outputs(const plr_opts *o, const plr_aux *a, const uint8_t *frame, size_t stride);
+
+/* analysis.c: option handlers (the rows are in options.c's table), the
+** pl_analysis of the command line (world units to working; 0 or -1 after an error
+** message), and the capture of the raw values for --analysis-out: init chains its
+** aux callback in front of ro->aux. */
+int plr_opt_analysis(plr_opts *o, const char *opt, const char *a);
+int plr_opt_range(plr_opts *o, const char *opt, const char *a);
+int plr_opt_pull(plr_opts *o, const char *opt, const char *a);
+int plr_opt_lines(plr_opts *o, const char *opt, const char *a);
+int plr_opt_draft(plr_opts *o, const char *opt, const char *a);
+int plr_opt_stripe(plr_opts *o, const char *opt, const char *a);
+int plr_opt_bands(plr_opts *o, const char *opt, const char *a);
+int plr_opt_pct(plr_opts *o, const char *opt, const char *a);
+int plr_opt_cont_tol(plr_opts *o, const char *opt, const char *a);
+int plr_opt_border_px(plr_opts *o, const char *opt, const char *a);
+int plr_opt_no_legend(plr_opts *o, const char *opt, const char *a);
+int plr_opt_analysis_out(plr_opts *o, const char *opt, const char *a);
+int plr_analysis_setup(const plr_opts *o, const pl_file_scene *fs, pl_analysis *an);
+typedef struct plr_ana_cap {
+	int32_t width, height;
+	float *value;                 /* width * height, NaN where nothing was analysed */
+	pl_aux_fn next;
+	void *next_ctx;
+} plr_ana_cap;
+int plr_ana_cap_init(plr_ana_cap *c, const plr_opts *o, pl_render_opts *ro);
+int plr_ana_cap_write(const plr_ana_cap *c, const plr_opts *o);
+void plr_ana_cap_free(plr_ana_cap *c);
 
 /* The built-in teapot: tests/data/teapot.bpt line by line. */
 extern const char *const plr_teapot_bpt[];

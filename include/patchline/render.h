@@ -80,6 +80,8 @@ typedef struct pl_aux_line {
 	                                 turned towards the viewer; 0 where id is 0 */
 	const pl_depth *depth;        /* window depth, PL_DEPTH_FAR where id is 0 */
 	const pl_q30 *st;             /* 2 per pixel (s, t) where known, else NULL */
+	const int64_t *value;         /* analysis: raw value per pixel, Q32.32 world units,
+	                                 PL_ANALYSIS_NONE where none (analysis.h); else NULL */
 } pl_aux_line;
 
 typedef void (*pl_aux_fn)(void *ctx, int32_t y, const pl_aux_line *line);
@@ -101,6 +103,7 @@ typedef struct pl_render_opts {
 	pl_aux_fn aux;                /* called with each line's fragments, or NULL */
 	void *aux_ctx;
 	int need_st;                  /* keep (s, t) per pixel for aux (analysis) */
+	const struct pl_analysis *analysis; /* surface analysis mode (analysis.h), NULL: off */
 	void (*progress)(void *ctx, int32_t lines_done, int32_t height);
 	void *progress_ctx;
 	/* shadows and ray tracing (0 / NULL = off or the default) */

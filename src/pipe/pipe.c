@@ -224,6 +224,11 @@ static void shade_resolved(pl_frame *fr)
 		uint32_t id = fl->id[x];
 		if (!id || fl->lit[x] == LIT_DIRECT)
 			continue;   /* empty, or put DIRECT: its colour is in acc already */
+		if (fr->ana && fl->st &&
+		    pl_ana_shade(fr, id, fl->st + 2 * x, x, fl->depth[x], fl->nrm + 3 * x, NULL, c)) {
+			fr->pipe.cov[x] = PL_C_ONE;
+			continue;   /* a patch under surface analysis */
+		}
 		if (fl->lit[x]) {
 			c[0] = fl->rgb[3 * x];
 			c[1] = fl->rgb[3 * x + 1];
@@ -325,6 +330,12 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
 	int has_n = ((sp->interp | sp->array) & PL_SPAN_NRM) != 0;
 	if (has_n)
 		span_nrm(sp, i, n);
+	if (fr->ana && ((sp->interp | sp->array) & PL_SPAN_ST)) {
+		pl_q30 st[2];
+		span_st(sp, i, st);
+		if (pl_ana_shade(fr, sp->id, st, x, z, NULL, has_n ? n : NULL, c))
+			return has_n;   /* a patch under surface analysis */
+	}
 	if ((sp->interp | sp->array) & PL_SPAN_RGB) {
 		span_rgb(sp, i, c);
 		if (has_n) {
@@ -476,6 +487,8 @@ int pl_line_end(pl_frame *fr)
 	}
 	if (fr->stats)
 		fr->stats->covered += covered;
+	if (fr->ana)
+		pl_ana_line_end(fr);    /* the analysis legend, over the composed row */
 	out = fr->pipe.out[fr->pipe.out_i];
 	if (fr->pipe.nout == 2) {
 		/* the other buffer may still be in flight: wait before reusing this one */
@@ -516,6 +529,7 @@ int pl_line_end(pl_frame *fr)
 		al.nrm = fl->nrm;
 		al.depth = fl->depth;
 		al.st = fr->keep_st ? fl->st : NULL;
+		al.value = fr->ana ? pl_ana_values(fr) : NULL;
 		fr->opts->aux(fr->opts->aux_ctx, y, &al);
 	}
 	fr->pipe.emitted++;

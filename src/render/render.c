@@ -129,7 +129,9 @@ static int frame_setup(pl_frame *fr, const pl_view *view)
 	fr->dither = pl_dither_resolve(fr->port->format, o->dither);
 	fr->width = view->width;
 	fr->height = view->height;
-	fr->keep_st = o->need_st;
+	fr->keep_st = o->need_st || o->analysis;
+	if (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF)
+		fr->shade_patch = PL_SHADE_EXACT;   /* analysis wants (s, t) at every pixel */
 	return 0;
 }
 
@@ -155,6 +157,8 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	if ((o->shadows && (!o->shadows->init || !o->shadows->arena_bytes)) ||
 	    o->shadow_w < 0 || o->shadow_h < 0 || o->shadow_w > PL_MAX_WIDTH ||
 	    o->shadow_h > PL_MAX_HEIGHT || o->shadow_bias < 0 || o->pcf > 15 || o->depth > 16)
+		return PL_ERR_ARG;
+	if (o->analysis && pl_analysis_check(o->analysis))
 		return PL_ERR_ARG;
 	return pl_scene_check(scene);
 }
@@ -184,7 +188,7 @@ int pl_render_arena_bytes(const pl_scene *scene, const pl_view *view,
 	if (err)
 		return err;
 	*bytes = pl_pipe_arena_bytes(&fr, (fr.method->flags & PL_M_RESOLVE) != 0) +
-	         fr.method->arena_bytes(&fr);
+	         fr.method->arena_bytes(&fr) + pl_ana_arena_bytes(&fr);
 	if (opts->shadows && !(fr.method->flags & PL_M_SHADES))
 		*bytes += opts->shadows->arena_bytes(&fr);
 	return 0;
@@ -211,6 +215,8 @@ int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *
 	pl_arena_reset_peak(arena);
 	arena->short_by = 0;
 	err = pl_pipe_init(&fr, (fr.method->flags & PL_M_RESOLVE) != 0);
+	if (!err)
+		err = pl_ana_init(&fr);
 	if (!err && opts->shadows && !(fr.method->flags & PL_M_SHADES))
 		err = opts->shadows->init(&fr);
 	if (!err) {
