@@ -144,7 +144,7 @@ int pl_ss_render(pl_frame *fr, pl_fragframe *ff, pl_tlayers *tl, pl_ss_draw_fn d
 	uint16_t *hit = pl_arena_array(fr->arena, n, sizeof *hit);
 	pl_c15 *line = pl_arena_array(fr->arena, 3 * (size_t)W, sizeof *line);
 	pl_q16 cx = fr->cam.cx, cy = fr->cam.cy;
-	int err;
+	int err = 0;
 	if (!sum || !hit || !line)
 		return PL_ERR_NOMEM;
 	memset(sum, 0, 3 * n * sizeof *sum);
