@@ -14,6 +14,8 @@
 **   FW_ARENA_BOUND  size the arena by pl_render_arena_bytes() (FW_ARENA_BYTES,
 **                any view) instead of the peak the host measured for this very
 **                frame (FW_ARENA_PEAK, the default: the scene and view are fixed)
+**   FW_ARENA_EXTRA  bytes more (a 32-bit target may need a little more than the
+**                64-bit host measured: the test adds what the image reports short)
 ** Reports go to the semihosting console as "fw: key=value ..." lines.
 */
 #include "fw.h"
@@ -64,8 +66,13 @@
 #endif
 #endif
 
+/* Bytes added to the arena (the test adds what a target reported short). */
+#ifndef FW_ARENA_EXTRA
+#define FW_ARENA_EXTRA 0
+#endif
+
 /* The one static arena: everything the render needs beyond its stack. */
-static uint64_t arena[(FW_ARENA_SIZE + 7) / 8];
+static uint64_t arena[(FW_ARENA_SIZE + FW_ARENA_EXTRA + 7) / 8];
 
 static int one_frame(pl_order order, const char *tag)
 {

@@ -99,6 +99,22 @@ else
 fi
 
 # ---- building an image ------------------------------------------------------------
+# hdr METHOD W H FORMAT: scene2c's header for these settings (cached per settings).
+hdr() {
+	h=$FW_DIR/hdr/$1-${2}x$3-$4.h
+	if [ ! -f "$h" ]; then
+		mkdir -p "$FW_DIR/hdr"
+		if [ "$1" = pattern ]; then
+			"$SCENE2C" $SCENE -o /dev/null --header "$h.tmp" --name fw || return 1
+		else
+			"$SCENE2C" $SCENE -o /dev/null --header "$h.tmp" --name fw \
+				--size ${2}x$3 --algo "$1" --format "$4" $(mopts "$1") || return 1
+		fi
+		mv "$h.tmp" "$h"
+	fi
+	echo "$h"
+}
+
 # build_image TAG TARGET METHOD WIDTH HEIGHT FORMAT ORDERS [extra -D...]
 # Leaves $FW_DIR/img/TAG/fw.elf; returns 1 (with the log in build.log) on failure.
 build_image() {
@@ -113,14 +129,14 @@ build_image() {
 	rv32) cc=$CROSS_RV; lib=$BUILD/cross-fwrv32/libpatchline.a; board="rv32/virt.c rv32/start.S sink_semihost.c"; ld="-T $F/rv32/virt.ld" ;;
 	oled) cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/lm3s.c arm/sink_ssd0323.c"; ld="-T $F/arm/lm3s6965.ld -L$F/arm" ;;
 	esac
+	h=$(hdr "$method" $iw $ih "$ifmt") || { echo "scene2c failed" >> "$dir/build.log"; return 1; }
+	cp "$h" "$dir/fw_scene.h"
 	if [ "$method" = pattern ]; then
-		"$SCENE2C" $SCENE -o /dev/null --header "$dir/fw_scene.h" --name fw || return 1
 		mdef="-DFW_PATTERN"
 		extra=pattern.c
 	else
-		"$SCENE2C" $SCENE -o /dev/null --header "$dir/fw_scene.h" --name fw \
-			--size ${iw}x$ih --algo "$method" --format "$ifmt" $(mopts "$method") || return 1
-		mdef="-DFW_METHOD=$method $(mdefs "$method")"
+		# the method's object: pl_method_<name, '-' as '_'>
+		mdef="-DFW_METHOD=$(echo "$method" | tr - _) $(mdefs "$method")"
 		extra=
 	fi
 	fmtc=PL_FMT_$(echo "$ifmt" | tr a-z A-Z)
@@ -137,6 +153,17 @@ build_image() {
 	$cc -nostdlib -Wl,--gc-sections $ld $objs "$dir/obj/string.o" "$dir/obj/fw_scene.o" "$lib" -lgcc \
 		-Wl,-Map="$dir/fw.map" -o "$dir/fw.elf" >> "$dir/build.log" 2>&1 || return 1
 	return 0
+}
+
+# too_big TAG: the last build failed because the image does not fit the board
+too_big() {
+	grep -q "overflowed\|will not fit" "$FW_DIR/img/$1/build.log" 2>/dev/null
+}
+
+# short_by TAG: bytes the arena lacked in the last run (0 when it sufficed)
+short_by() {
+	sed -n 's/.*arena_short=\([0-9]*\).*/\1/p' "$FW_DIR/img/$1/run/fw.log" 2>/dev/null |
+		awk '$1 > m { m = $1 } END { print m + 0 }'
 }
 
 # sizes ELF PREFIX -> "flash data bss text rodata"
@@ -171,108 +198,25 @@ modules() {
 		END { for (k in s) printf "%8d %s\n", s[k], k }' "$1" | sort -rn
 }
 
-# ---- running an image under semihosting ------------------------------------------
-# run_semi TAG QEMU-ARGS...: runs in $dir/run, leaves fw.log and insn.txt.
+# ---- running an image -------------------------------------------------------------
+# run_semi TAG QEMU-ARGS...: runs in $dir/run, leaves fw.log, insn.txt, prof.txt.
 run_semi() {
 	tag=$1
 	shift
 	dir=$FW_DIR/img/$tag
 	case $tag in rv32*) nmp=riscv64-unknown-elf-nm ;; *) nmp=arm-none-eabi-nm ;; esac
 	mark=0x$($nmp "$dir/fw.elf" | awk '$3 == "fw_mark" { print $1 }')
-	( cd "$dir/run" && rm -f ./*.raw insn.txt &&
+	( cd "$dir/run" && rm -f ./*.raw insn.txt prof.txt &&
 	  timeout "$FW_TIMEOUT" "$@" -display none -monitor none -serial null \
 		-semihosting-config enable=on,target=native -icount shift=0,sleep=off \
 		-kernel ../fw.elf -plugin "$PLUGIN,mark=$mark,out=insn.txt,prof=prof.txt" > qemu.out 2> fw.log )
 }
 
-# check_frames TAG METHOD: compares the image's frames with the host's.
-# Prints per order BITEXACT/DIFFERS and the instruction counts; returns 1 on any
-# difference or missing frame.
-check_frames() {
-	tag=$1 method=$2
-	dir=$FW_DIR/img/$tag
-	res=0
-	k=0
-	for order in raster interlaced; do
-		ref=$dir/run/ref-$order.raw
-		got=$dir/run/$tag-$order.raw
-		"$FWREF" --method "$method" --size ${W}x$H --format $FMT --order $order $(mopts "$method") -o "$ref" || { res=1; continue; }
-		insn=$(awk '$1 == "mark" { m[n++] = $2 } END { if (n >= 2 * (k + 1)) printf "%.0f\n", m[2 * k + 1] - m[2 * k]; else print "?" }' k=$k "$dir/run/insn.txt" 2>/dev/null)
-		ticks=$(grep "tag=$tag-$order " "$dir/run/fw.log" | sed -n 's/.* ticks=\([0-9]*\) insn_per_tick=\([0-9]*\).*/\1 \2/p')
-		est=$(echo "$ticks" | awk 'NF == 2 && $2 > 0 { printf "%.0f\n", $1 * $2 }')
-		if [ -f "$got" ] && cmp -s "$ref" "$got"; then v=BITEXACT; else v=DIFFERS; res=1; fi
-		printf 'firmware: %-18s %-10s %-8s insn/frame=%s (counter: %s)\n' "$tag" "$order" "$v" "$insn" "${est:-?}"
-		if [ $v = DIFFERS ]; then
-			grep "tag=$tag-$order " "$dir/run/fw.log" | sed 's/^/firmware:   image: /'
-			if [ -f "$got" ]; then cmp "$ref" "$got" 2>&1 | head -1 | sed 's/^/firmware:   /'; else echo "firmware:   no frame file $got"; fi
-		fi
-		echo "$tag $order $v $insn" >> "$SUMMARY"
-		k=$((k + 1))
-	done
-	return $res
-}
-
-# ---- m3, m4, rv32: every method -------------------------------------------------
-verdict_m3=BITEXACT
-verdict_m4=BITEXACT
-verdict_rv=BITEXACT
-for method in $METHODS; do
-	for target in m3 m4 rv32; do
-		tag=$target-$method
-		case $target in
-		m3)   q="qemu-system-arm -M mps2-an385"; sz=arm-none-eabi ;;
-		m4)   q="qemu-system-arm -M mps2-an386"; sz=arm-none-eabi ;;
-		rv32) q="qemu-system-riscv32 -M virt -bios none"; sz=riscv64-unknown-elf ;;
-		esac
-		v=BITEXACT
-		if ! build_image "$tag" $target "$method" $W $H $FMT 3; then
-			echo "firmware: $tag: build failed:"; tail -5 "$FW_DIR/img/$tag/build.log"; v=DIFFERS
-		else
-			run_semi "$tag" $q
-			rc=$?
-			dir=$FW_DIR/img/$tag
-			if [ $rc -ne 0 ] || ! grep -q "^fw: done" "$dir/run/fw.log"; then
-				echo "firmware: $tag: exit $rc$( [ $rc -eq 124 ] && echo ' (time limit)')"; tail -4 "$dir/run/fw.log"; v=DIFFERS
-			fi
-			check_frames "$tag" "$method" || v=DIFFERS
-			set -- $(sizes "$dir/fw.elf" $sz)
-			flash=$1 data=$2 bss=$3 text=$4
-			peak=$(sed -n 's/.*stack_peak=\([0-9]*\).*/\1/p' "$dir/run/fw.log")
-			ctext=$(core_text "$dir/fw.map" "$(case $target in m3) echo "$BUILD/cross-m3/libpatchline.a";; m4) echo "$BUILD/cross-arm/libpatchline.a";; rv32) echo "$BUILD/cross-fwrv32/libpatchline.a";; esac)")
-			ram=$((data + bss + ${peak:-0}))
-			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
-			echo "firmware: $tag: flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
-			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext" >> "$SUMMARY"
-			modules "$dir/fw.map" > "$dir/modules.txt"
-			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 > "$dir/profile.txt" 2>/dev/null &&
-				[ $target = m3 ] && echo "firmware: $tag: profile (whole run, by function) in $dir/profile.txt: $(head -3 "$dir/profile.txt" | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $3, $2 }')"
-		fi
-		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
-	done
-done
-
-# ---- oled: lm3s6965evb, SSD0323 over SPI ----------------------------------------
-# The first method whose 128x64 gray4 image links into the board's 64 KiB of SRAM;
-# with none (only frame-buffer methods), the test pattern proves the SPI chain.
-verdict_oled=DIFFERS
-oled_method=
-for m in $METHODS pattern; do
-	[ "$m" = pattern ] && [ "$FW_PATTERN" != 1 ] && echo "firmware: oled: no method of this build fits the lm3s6965's 64 KiB of SRAM at ${OLED_W}x$OLED_H gray4; showing the test pattern"
-	if build_image oled-$m oled "$m" $OLED_W $OLED_H gray4 2 -DFW_HOLD; then oled_method=$m; break; fi
-done
-if [ -n "$oled_method" ]; then
-	tag=oled-$oled_method
-	dir=$FW_DIR/img/$tag
-	if [ "$oled_method" = pattern ]; then
-		# fwref built for pl_render cannot draw the pattern: build a pattern one
-		cc -std=c99 -O2 $CPPFLAGS -I$F -I"$FW_DIR/scene" -DFW_PATTERN tests/firmware/fwref.c $F/frame.c $F/pattern.c \
-			"$FW_DIR/scene/fw_scene.c" "$BUILD/libpatchline.a" -o "$dir/fwref-pattern" || exit 1
-		oref=$dir/fwref-pattern
-	else
-		oref=$FWREF
-	fi
+# run_oled TAG: the lm3s6965evb with its OLED; when the image says "frame sent",
+# takes QEMU's screendump (oled.ppm) through the monitor and quits.
+run_oled() {
 	(
-		cd "$dir/run" || exit 1
+		cd "$FW_DIR/img/$1/run" || exit 1
 		rm -f mon.in oled.ppm fw.log
 		mkfifo mon.in
 		exec 3<>mon.in
@@ -290,6 +234,133 @@ if [ -n "$oled_method" ]; then
 		printf 'screendump oled.ppm\nquit\n' >&3
 		wait $qp
 	)
+}
+
+# fit_and_run TAG TARGET METHOD W H FORMAT ORDERS RUNNER [extra -D...]
+# Builds and runs the image. The arena is sized by the host's measured peak; a
+# 32-bit target can need a little more (other struct layouts), so when the run
+# reports arena_short=N the image is rebuilt with N more bytes (up to 4 times).
+# Returns 0 after a run, 2 when the image does not fit the board, 1 when the
+# build failed otherwise.
+fit_and_run() {
+	ftag=$1 ftarget=$2 fmethod=$3 fw=$4 fh=$5 ffmt=$6 forders=$7 frunner=$8
+	shift 8
+	more=0
+	tries=0
+	while :; do
+		if ! build_image "$ftag" $ftarget "$fmethod" $fw $fh $ffmt $forders -DFW_ARENA_EXTRA=$more "$@"; then
+			too_big "$ftag" && return 2
+			return 1
+		fi
+		$frunner "$ftag"
+		n=$(short_by "$ftag")
+		[ "$n" -gt 0 ] && [ $tries -lt 4 ] || return 0
+		more=$((more + (n + 63) / 64 * 64))
+		tries=$((tries + 1))
+		echo "firmware: $ftag: the arena was $n bytes short on the target; again with $more more"
+	done
+}
+
+run_m3() { run_semi "$1" qemu-system-arm -M mps2-an385; }
+run_m4() { run_semi "$1" qemu-system-arm -M mps2-an386; }
+run_rv32() { run_semi "$1" qemu-system-riscv32 -M virt -bios none; }
+
+# check_frames TAG METHOD W H: compares the image's frames with the host's.
+# Prints per order BITEXACT/DIFFERS and the instruction counts; returns 1 on any
+# difference or missing frame.
+check_frames() {
+	tag=$1 method=$2 cw=$3 ch=$4
+	dir=$FW_DIR/img/$tag
+	res=0
+	k=0
+	for order in raster interlaced; do
+		ref=$dir/run/ref-$order.raw
+		got=$dir/run/$tag-$order.raw
+		"$FWREF" --method "$method" --size ${cw}x$ch --format $FMT --order $order $(mopts "$method") -o "$ref" || { res=1; continue; }
+		insn=$(awk '$1 == "mark" { m[n++] = $2 } END { if (n >= 2 * (k + 1)) printf "%.0f\n", m[2 * k + 1] - m[2 * k]; else print "?" }' k=$k "$dir/run/insn.txt" 2>/dev/null)
+		ticks=$(grep "tag=$tag-$order " "$dir/run/fw.log" | sed -n 's/.* ticks=\([0-9]*\) insn_per_tick=\([0-9]*\).*/\1 \2/p')
+		est=$(echo "$ticks" | awk 'NF == 2 && $2 > 0 { printf "%.0f\n", $1 * $2 }')
+		if [ -f "$got" ] && cmp -s "$ref" "$got"; then v=BITEXACT; else v=DIFFERS; res=1; fi
+		printf 'firmware: %-22s %-10s %-8s insn/frame=%s (counter: %s)\n' "$tag" "$order" "$v" "$insn" "${est:-?}"
+		if [ $v = DIFFERS ]; then
+			grep "tag=$tag-$order " "$dir/run/fw.log" | sed 's/^/firmware:   image: /'
+			if [ -f "$got" ]; then cmp "$ref" "$got" 2>&1 | head -1 | sed 's/^/firmware:   /'; else echo "firmware:   no frame file $got"; fi
+		fi
+		echo "$tag $order $v $insn ${cw}x$ch" >> "$SUMMARY"
+		k=$((k + 1))
+	done
+	return $res
+}
+
+# ---- m3, m4, rv32: every method -------------------------------------------------
+# At 320x240; a method whose image does not fit the board there (a frame-buffer
+# method on the 4 MiB mps2) is proven at 160x120 instead, and one that fits at no
+# size is reported as such (no firmware build can include it).
+verdict_m3=BITEXACT
+verdict_m4=BITEXACT
+verdict_rv=BITEXACT
+for method in $METHODS; do
+	for target in m3 m4 rv32; do
+		tag=$target-$method
+		case $target in m3|m4) sz=arm-none-eabi; lib=$BUILD/cross-$( [ $target = m3 ] && echo m3 || echo arm)/libpatchline.a ;;
+		rv32) sz=riscv64-unknown-elf; lib=$BUILD/cross-fwrv32/libpatchline.a ;; esac
+		v=BITEXACT
+		r=2
+		for size in ${W}x$H 160x120; do
+			iw=${size%x*} ih=${size#*x}
+			fit_and_run "$tag" $target "$method" $iw $ih $FMT 3 run_$target
+			r=$?
+			[ $r -eq 2 ] || break
+			echo "firmware: $tag: does not fit the board at $size ($(grep -o "overflowed by [0-9]* bytes" "$FW_DIR/img/$tag/build.log" | head -1))"
+		done
+		dir=$FW_DIR/img/$tag
+		if [ $r -eq 2 ]; then
+			echo "firmware: $tag: n/a (fits the board at no size tried)"
+			continue
+		elif [ $r -ne 0 ]; then
+			echo "firmware: $tag: build failed:"; tail -5 "$dir/build.log"; v=DIFFERS
+		else
+			rc=0
+			grep -q "^fw: done" "$dir/run/fw.log" || { echo "firmware: $tag: the image did not finish:"; tail -4 "$dir/run/fw.log"; v=DIFFERS; }
+			check_frames "$tag" "$method" $iw $ih || v=DIFFERS
+			set -- $(sizes "$dir/fw.elf" $sz)
+			flash=$1 data=$2 bss=$3 text=$4
+			peak=$(sed -n 's/.*stack_peak=\([0-9]*\).*/\1/p' "$dir/run/fw.log")
+			ctext=$(core_text "$dir/fw.map" "$lib")
+			ram=$((data + bss + ${peak:-0}))
+			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
+			echo "firmware: $tag: ${iw}x$ih flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
+			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext ${iw}x$ih" >> "$SUMMARY"
+			modules "$dir/fw.map" > "$dir/modules.txt"
+			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 > "$dir/profile.txt" 2>/dev/null &&
+				[ $target = m3 ] && echo "firmware: $tag: profile (whole run, by function) in $dir/profile.txt: $(head -3 "$dir/profile.txt" | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $3, $2 }')"
+		fi
+		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
+	done
+done
+
+# ---- oled: lm3s6965evb, SSD0323 over SPI ----------------------------------------
+# The first method (streaming ones first) whose 128x64 gray4 image fits the
+# board's 64 KiB of SRAM; with none, the test pattern proves the SPI chain.
+verdict_oled=DIFFERS
+oled_method=
+for m in $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS pattern; do
+	[ "$m" = pattern ] && [ "$FW_PATTERN" != 1 ] && echo "firmware: oled: no method of this build fits the lm3s6965's 64 KiB of SRAM at ${OLED_W}x$OLED_H gray4; showing the test pattern"
+	fit_and_run oled-$m oled "$m" $OLED_W $OLED_H gray4 2 run_oled -DFW_HOLD
+	r=$?
+	[ $r -eq 0 ] && { oled_method=$m; break; }
+done
+if [ -n "$oled_method" ]; then
+	tag=oled-$oled_method
+	dir=$FW_DIR/img/$tag
+	if [ "$oled_method" = pattern ]; then
+		# fwref built for pl_render cannot draw the pattern: build a pattern one
+		cc -std=c99 -O2 $CPPFLAGS -I$F -I"$FW_DIR/scene" -DFW_PATTERN tests/firmware/fwref.c $F/frame.c $F/pattern.c \
+			"$FW_DIR/scene/fw_scene.c" "$BUILD/libpatchline.a" -o "$dir/fwref-pattern" || exit 1
+		oref=$dir/fwref-pattern
+	else
+		oref=$FWREF
+	fi
 	"$oref" --method "$oled_method" --size ${OLED_W}x$OLED_H --format gray4 --order interlaced $(mopts "$oled_method") \
 		--oled-ppm "$dir/run/ref.ppm" -o "$dir/run/ref.raw"
 	if grep -q "^fw: frame sent" "$dir/run/fw.log" && cmp -s "$dir/run/ref.ppm" "$dir/run/oled.ppm"; then
@@ -315,7 +386,7 @@ echo
 
 # ---- figures for the final line -------------------------------------------------
 fps() {  # fps METHOD: frames/s at 72 MHz from the m3 raster frame, or n/a
-	awk -v t="m3-$1" -v mhz=$MHZ '$1 == t && $2 == "raster" && $4 ~ /^[0-9]+$/ && $4 > 0 { printf "%.2f", mhz * 1e6 / $4; f = 1 }
+	awk -v t="m3-$1" -v mhz=$MHZ -v sz=${W}x$H '$1 == t && $2 == "raster" && $5 == sz && $4 ~ /^[0-9]+$/ && $4 > 0 { printf "%.2f", mhz * 1e6 / $4; f = 1 }
 		END { if (!f) printf "n/a" }' "$SUMMARY"
 }
 for method in $METHODS; do
@@ -325,12 +396,12 @@ done
 # method, else the first method (said so).
 fig=
 for m in hybrid $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS; do
-	if grep -q "^m3-$m size " "$SUMMARY"; then fig=$m; break; fi
+	if grep -q "^m3-$m size .* ${W}x$H\$" "$SUMMARY"; then fig=$m; break; fi
 done
 # The budgets of issue 6 (M3 at 72 MHz, 1 instruction = 1 cycle), reported here,
 # not enforced: budget METHOD FLASH_MAX RAM_MAX FPS_MIN CORE_TEXT_MAX (- = none).
 budget() {
-	line=$(awk -v t="m3-$1" '$1 == t && $2 == "size" { print $3, $4, $8 }' "$SUMMARY")
+	line=$(awk -v t="m3-$1" -v sz=${W}x$H '$1 == t && $2 == "size" && $9 == sz { print $3, $4, $8 }' "$SUMMARY")
 	[ -n "$line" ] || { echo "firmware: budget $1: n/a (no such method in this build)"; return; }
 	set -- "$1" "$2" "$3" "$4" "$5" $line "$(fps "$1")"
 	awk -v m="$1" -v how="$(mopts "$1")" -v fmax="$2" -v rmax="$3" -v pmin="$4" -v tmax="$5" -v f="$6" -v r="$7" -v t="$8" -v p="$9" 'BEGIN {
