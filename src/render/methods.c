@@ -10,6 +10,7 @@ static const pl_method *const methods[] = {
 	&pl_method_catmull,
 	&pl_method_pixel,
 	&pl_method_catmull_newell,
+	&pl_method_raytrace,        /* last: ray tracing is never a default choice */
 };
 
 #define NMETHODS (sizeof methods / sizeof methods[0])
