@@ -267,7 +267,8 @@ vm-test: $(VM_BINS) $(BUILD)/bin/plrender
 # ram=... fps_watkins=... fps_hybrid=...". Needs qemu-system-arm, qemu-system-misc,
 # gcc-arm-none-eabi (+ libnewlib-arm-none-eabi) and gcc-riscv64-unknown-elf.
 # FW_PATTERN=1 runs the interim test pattern instead of pl_render (the chain
-# without the core). Not part of `make check` yet.
+# without the core); FW_METHODS="watkins hybrid" tests only those methods.
+# Not part of `make check` yet.
 FW_PATTERN  ?= 0
 FW_DIR      := $(BUILD)/firmware$(if $(filter 1,$(FW_PATTERN)),-pattern)
 FW_TIMEOUT  ?= 300
@@ -305,6 +306,6 @@ $(FW_DIR)/libinsn.so: tests/firmware/insn.c
 firmware: $(FW_TOOLS) $(FW_LIBS)
 
 firmware-test: firmware
-	@BUILD=$(BUILD) FW_DIR=$(FW_DIR) FW_PATTERN=$(FW_PATTERN) FW_TIMEOUT=$(FW_TIMEOUT) \
+	@BUILD=$(BUILD) FW_DIR=$(FW_DIR) FW_PATTERN=$(FW_PATTERN) FW_TIMEOUT=$(FW_TIMEOUT) FW_METHODS="$(FW_METHODS)" \
 	  CROSS_M3="$(CROSS_M3)" CROSS_M4="$(CROSS_ARM)" CROSS_RV="$(CROSS_FWRV)" \
 	  CPPFLAGS="$(CPPFLAGS)" sh tests/firmware/run.sh

@@ -21,7 +21,9 @@
 # at reset, scanned after the frames). Exit status 0 when every comparison holds.
 #
 # Environment (set by the Makefile): BUILD FW_DIR FW_PATTERN FW_TIMEOUT CROSS_M3
-# CROSS_M4 CROSS_RV CPPFLAGS. Needs qemu-system-arm and qemu-system-riscv32.
+# CROSS_M4 CROSS_RV CPPFLAGS; FW_METHODS="m1 m2" limits the methods, FW_ARENA=bound
+# sizes the arena by pl_render_arena_bytes(). Needs qemu-system-arm and
+# qemu-system-riscv32.
 set -u
 
 BUILD=${BUILD:-build}
@@ -92,8 +94,16 @@ else
 	HOSTDEF=
 	"$FWREF" --list --size ${W}x$H --format $FMT > "$FW_DIR/methods.txt" || { echo "firmware: fwref --list failed"; exit 1; }
 	METHODS=$(awk '$2 != "error" { print $1 }' "$FW_DIR/methods.txt")
+	awk '$2 == "error" { printf "firmware: method %s: the host cannot render it at %sx%s (pl_err %s): skipped\n", $1, W, H, $3 }' \
+		W=$W H=$H "$FW_DIR/methods.txt"
+	if [ -n "${FW_METHODS:-}" ]; then   # FW_METHODS="watkins hybrid": only these
+		keep=
+		for m in $METHODS; do case " $FW_METHODS " in *" $m "*) keep="$keep $m" ;; esac; done
+		METHODS=$keep
+		echo "firmware: FW_METHODS: only$METHODS"
+	fi
 	[ -n "$METHODS" ] || { echo "firmware: the host build renders with no method"; exit 1; }
-	awk '{ printf "firmware: method %s: arena bound %s bytes at %sx%s, frame buffer %s, streams %s\n", $1, $2, W, H, $3, $4 }' \
+	awk '$2 != "error" { printf "firmware: method %s: arena bound %s bytes at %sx%s, frame buffer %s, streams %s\n", $1, $2, W, H, $3, $4 }' \
 		W=$W H=$H "$FW_DIR/methods.txt"
 	for m in $METHODS; do [ -n "$(mopts $m)" ] && echo "firmware: method $m measured with $(mopts $m)"; done
 fi
