@@ -1,0 +1,402 @@
+/* Whitted ray tracing (Coviak 1981, 3.2.1) measured against the exact reference
+** (tests/common/raycast.h).
+**
+**   ids       depth 0, no shadows: the primary hit's id (--id-out) agrees with the
+**             exact ray cast on >= 99.9 % of the pixels away from id borders, for
+**             the teapot alone (patches) and over the checkered floor (polygons);
+**   mirror    the teapot (red, lit by ambient 1 so it is red wherever seen) over a
+**             mirror floor (no colour of its own, reflect 1): a floor pixel is red
+**             exactly where the exact reflected ray (reflected about the floor's
+**             plane, cast with the reference) meets the teapot, black where it
+**             meets nothing; >= 99 % agreement away from the reflection's edges;
+**   prism     a 45-45-90 glass prism seen through its long face: inside, rays meet
+**             the short faces at 45 degrees, beyond the critical angle for
+**             ior 1.5 (41.8 degrees), so they are reflected twice (total internal
+**             reflection) and leave backwards, onto a green panel behind the eye;
+**             with ior 1 they pass straight through onto a red panel behind it;
+**   order     interlaced output equals raster output, byte for byte (depth 3,
+**             shadow rays).
+*/
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include <time.h>
+#include "pltest.h"
+#include "patchline.h"
+#include "patchline/mem.h"
+#include "patchline/file.h"
+#include "common/raycast.h"
+
+#define W 320
+#define H 240
+
+typedef struct frame {
+	uint8_t *rgb;
+	uint16_t *id;
+	int w, h;
+} frame;
+
+static void cap_line(void *ctx, int32_t y, const pl_aux_line *l)
+{
+	frame *f = (frame *)ctx;
+	int32_t x;
+	for (x = 0; x < l->width && x < f->w; x++)
+		f->id[(size_t)y * (size_t)f->w + (size_t)x] = l->id[x];
+}
+
+static int render(const pl_scene *sc, const pl_view *v, const pl_render_opts *base,
+                  pl_order order, frame *f, pl_stats *st)
+{
+	pl_render_opts o = *base;
+	pl_mem mem;
+	pl_port port;
+	pl_arena arena;
+	size_t bytes = 0;
+	void *abuf;
+	int err;
+	f->w = v->width;
+	f->h = v->height;
+	f->rgb = (uint8_t *)calloc((size_t)f->w * (size_t)f->h, 3);
+	f->id = (uint16_t *)calloc((size_t)f->w * (size_t)f->h, sizeof *f->id);
+	if (!f->rgb || !f->id)
+		return PL_ERR_NOMEM;
+	o.aux = cap_line;
+	o.aux_ctx = f;
+	err = pl_mem_init(&mem, f->rgb, (size_t)f->w * 3, f->w, f->h, PL_FMT_RGB888, order, &port);
+	if (!err)
+		err = pl_render_arena_bytes(sc, v, &o, &port, &bytes);
+	if (err)
+		return err;
+	if (!(abuf = malloc(bytes)))
+		return PL_ERR_NOMEM;
+	pl_arena_init(&arena, abuf, bytes);
+	err = pl_render(sc, v, &o, &port, &arena, st);
+	free(abuf);
+	return err;
+}
+
+static void frame_free(frame *f)
+{
+	free(f->rgb);
+	free(f->id);
+	memset(f, 0, sizeof *f);
+}
+
+static int load(pl_file_scene *fs, const char *a, const char *b)
+{
+	const char *paths[2];
+	pl_file_msg msg;
+	paths[0] = a;
+	paths[1] = b;
+	if (pl_file_load(fs, paths, b ? 2 : 1, &msg)) {
+		printf("  cannot load: %s\n", msg.text);
+		return -1;
+	}
+	return 0;
+}
+
+static int world_view(const pl_file_scene *fs, const double eye[3], const double at[3],
+                      double fov, int w, int h, double zn, double zf, pl_view *v)
+{
+	static const double up[3] = { 0, 0, 1 };
+	memset(v, 0, sizeof *v);
+	if (pl_file_point_to_working(fs, eye, &v->eye) || pl_file_point_to_working(fs, at, &v->at) ||
+	    pl_file_dir_to_working(fs, up, &v->up))
+		return -1;
+	v->fovy_deg = (pl_q16)lround(fov * 65536);
+	v->width = w;
+	v->height = h;
+	v->znear = (pl_q16)lround(zn * fs->scale * 65536.0);
+	v->zfar = (pl_q16)lround(zf * fs->scale * 65536.0);
+	return 0;
+}
+
+/* ---- ids against the exact ray cast ---- */
+
+static void ids_vs_reference(const char *name, const char *a, const char *b)
+{
+	static const double eye[3] = { 6, -9, 6 }, at[3] = { 0, 0, 1 };
+	pl_file_scene fs;
+	pl_view v;
+	rc_camera rc;
+	rc_scene rs;
+	rc_image ri;
+	unsigned char *away = (unsigned char *)malloc((size_t)W * H);
+	pl_render_opts o;
+	frame f;
+	pl_stats st;
+	long n = 0, agree = 0, all = 0;
+	int i, err;
+	clock_t t0;
+	memset(&f, 0, sizeof f);
+	rc_scene_init(&rs);
+	memset(&ri, 0, sizeof ri);
+	if (!away || load(&fs, a, b)) {
+		CHECK(0);
+		free(away);
+		return;
+	}
+	CHECK(world_view(&fs, eye, at, 40, W, H, 1, 60, &v) == 0);
+	CHECK(rc_camera_from_view(&rc, &v) == 0 && rc_scene_from_pl(&rs, &fs.scene) == 0 &&
+	      rc_render(&rs, &rc, &ri) == 0);
+	rc_border_mask(&ri, away);
+	pl_render_opts_default(&o);
+	o.method = &pl_method_raytrace;
+	t0 = clock();
+	err = render(&fs.scene, &v, &o, PL_ORDER_RASTER, &f, &st);
+	CHECK_MSG(err == 0, "%s: %s", name, pl_err_str(err));
+	if (!err) {
+		for (i = 0; i < W * H; i++) {
+			all += f.id[i] != ri.px[i].id;
+			if (!away[i])
+				continue;
+			n++;
+			agree += f.id[i] == ri.px[i].id;
+		}
+		printf("  ids %-8s depth 0: agree on %.3f %% of %ld px away from borders (%ld px "
+		       "differ over all %d), %lu rays, %lu covered, arena %zu bytes, %.2f s\n", name,
+		       100.0 * (double)agree / (double)n, n, all, W * H, (unsigned long)st.fragments,
+		       (unsigned long)st.covered, st.arena_peak, (double)(clock() - t0) / CLOCKS_PER_SEC);
+		CHECK_MSG(n > 50000 && agree >= n * 0.999, "%s: %ld of %ld agree", name, agree, n);
+		CHECK(st.framebuffer == 0);
+	}
+	frame_free(&f);
+	rc_image_free(&ri);
+	rc_scene_free(&rs);
+	pl_file_scene_free(&fs);
+	free(away);
+}
+
+static void test_ids(void)
+{
+	ids_vs_reference("teapot", "tests/data/teapot.bpt", NULL);
+	ids_vs_reference("+floor", "tests/data/teapot.bpt", "tests/data/checker.obj");
+}
+
+/* ---- a mirror sees the object ---- */
+
+static void test_mirror(void)
+{
+	static const double eye[3] = { 7, -9, 5 }, at[3] = { 0, 0, 0.5 };
+	pl_file_scene fs;
+	pl_view v;
+	rc_camera rc;
+	rc_scene rs, rteapot;
+	rc_image ri;
+	pl_render_opts o;
+	frame f;
+	signed char *want = (signed char *)malloc((size_t)W * H);
+	long n = 0, agree = 0, red = 0;
+	uint32_t k;
+	int i, x, y, err;
+	memset(&f, 0, sizeof f);
+	rc_scene_init(&rs);
+	rc_scene_init(&rteapot);
+	if (!want || load(&fs, "tests/data/teapot.bpt", "tests/data/checker.obj")) {
+		CHECK(0);
+		free(want);
+		return;
+	}
+	/* the teapot red (ambient 1), the floor's two materials mirrors */
+	pl_file_material(&fs.mat[0], 1, 0, 0, 0, 1, 0);
+	for (k = 1; k < fs.nmat; k++) {
+		pl_file_material(&fs.mat[k], 0, 0, 0, 0, 1, 0);
+		fs.mat[k].reflect = PL_Q30_ONE;
+	}
+	CHECK(world_view(&fs, eye, at, 40, W, H, 1, 60, &v) == 0);
+	CHECK(rc_camera_from_view(&rc, &v) == 0 && rc_scene_from_pl(&rs, &fs.scene) == 0 &&
+	      rc_render(&rs, &rc, &ri) == 0);
+	/* the teapot alone (ids 1..32) for the reflected rays */
+	for (i = 0; i < rs.n; i++)
+		if (rs.prim[i].kind == RC_PATCH)
+			rc_scene_add_patch(&rteapot, rs.prim[i].id, &rs.prim[i].v[0][0]);
+	for (i = 0; i < W * H; i++) {
+		const rc_hit *h = &ri.px[i];
+		want[i] = -1;
+		if (h->kind == RC_POLY) {
+			/* reflect the eye ray about the floor (z = const, normal +z) */
+			double d[3], e[3], len = 0;
+			rc_camera sc;
+			rc_hit rh;
+			double at2[3], up[3] = { 1, 0, 0 };
+			int c;
+			for (c = 0; c < 3; c++) {
+				e[c] = h->p[c] - rc.eye[c];
+				len += e[c] * e[c];
+			}
+			len = sqrt(len);
+			for (c = 0; c < 3; c++)
+				d[c] = e[c] / len;
+			d[2] = -d[2];
+			for (c = 0; c < 3; c++)
+				at2[c] = h->p[c] + d[c];
+			rc_camera_init(&sc, h->p, at2, up, 40, 1, 1, 1e-4, 0);
+			want[i] = (signed char)rc_cast_ray(&rteapot, &sc, h->p, d, &rh);
+		}
+	}
+	pl_render_opts_default(&o);
+	o.method = &pl_method_raytrace;
+	o.depth = 1;
+	o.lighting.n = 0;
+	o.lighting.ambient = PL_Q30_ONE;
+	err = render(&fs.scene, &v, &o, PL_ORDER_RASTER, &f, NULL);
+	CHECK_MSG(err == 0, "mirror: %s", pl_err_str(err));
+	if (!err) {
+		for (y = 1; y < H - 1; y++)
+			for (x = 1; x < W - 1; x++) {
+				int ok = 1, dx, dy, got;
+				i = y * W + x;
+				if (want[i] < 0)
+					continue;
+				for (dy = -1; dy <= 1; dy++)
+					for (dx = -1; dx <= 1; dx++)
+						ok &= want[i + dy * W + dx] == want[i];
+				if (!ok)
+					continue;
+				got = f.rgb[3 * i] > 128 && f.rgb[3 * i + 1] < 64 && f.rgb[3 * i + 2] < 64;
+				n++;
+				red += want[i];
+				agree += got == want[i];
+			}
+		printf("  mirror: floor pixels show the teapot where the exact reflected ray "
+		       "meets it: %.3f %% of %ld px (%ld reflect the teapot)\n",
+		       100.0 * (double)agree / (double)n, n, red);
+		CHECK_MSG(n > 10000 && red > 1000 && agree >= n * 0.99, "mirror: %ld of %ld (red %ld)",
+		          agree, n, red);
+	}
+	frame_free(&f);
+	rc_image_free(&ri);
+	rc_scene_free(&rs);
+	rc_scene_free(&rteapot);
+	pl_file_scene_free(&fs);
+	free(want);
+}
+
+/* ---- total internal reflection ---- */
+
+/* The prism, two panels, as OBJ text: world units, z up. The prism's long face
+** (x = 0, the hypotenuse) faces -x; its right angle is at x = 1; it is 2 high
+** in z. The eye at x = -6 looks along +x. */
+static const char prism_obj[] =
+	"v 0 -1 -1\nv 0 1 -1\nv 1 0 -1\nv 0 -1 1\nv 0 1 1\nv 1 0 1\n"
+	"usemtl glass\n"
+	"f 1 2 5 4\nf 2 3 6 5\nf 3 1 4 6\nf 1 3 2\nf 4 5 6\n"
+	/* red panel behind the prism (x = 4), green panel behind the eye (x = -8) */
+	"v 4 -5 -5\nv 4 5 -5\nv 4 5 5\nv 4 -5 5\n"
+	"v -8 -5 -5\nv -8 5 -5\nv -8 5 5\nv -8 -5 5\n"
+	"usemtl red\nf 7 8 9 10\nusemtl green\nf 11 12 13 14\n";
+static const char prism_mtl[] =
+	"newmtl glass\nKd 0 0 0\nKs 0\nd 0\nNi 1.5\n"
+	"newmtl red\nKd 1 0 0\nKs 0\n"
+	"newmtl green\nKd 0 1 0\nKs 0\n";
+
+static void prism_centre(double ior, uint8_t out[3])
+{
+	char dir[] = "/tmp/pl_rt_XXXXXX", obj[64], mtl[64];
+	pl_file_scene fs;
+	pl_view v;
+	pl_render_opts o;
+	frame f;
+	FILE *fp;
+	uint32_t k;
+	int err;
+	static const double eye[3] = { -6, 0, 0 }, at[3] = { 0, 0, 0 };
+	memset(&f, 0, sizeof f);
+	out[0] = out[1] = out[2] = 0;
+	if (!mkdtemp(dir)) {
+		CHECK(0);
+		return;
+	}
+	snprintf(obj, sizeof obj, "%s/prism.obj", dir);
+	snprintf(mtl, sizeof mtl, "%s/prism.mtl", dir);
+	fp = fopen(mtl, "w");
+	if (fp) {
+		fputs(prism_mtl, fp);
+		fclose(fp);
+	}
+	fp = fopen(obj, "w");
+	if (fp) {
+		fputs("mtllib prism.mtl\n", fp);
+		fputs(prism_obj, fp);
+		fclose(fp);
+	}
+	err = load(&fs, obj, NULL);
+	remove(obj);
+	remove(mtl);
+	remove(dir);
+	CHECK(err == 0);
+	if (err)
+		return;
+	for (k = 0; k < fs.nmat; k++)
+		if (fs.mat[k].transmit > 0) {
+			fs.mat[k].transmit = PL_Q30_ONE;
+			fs.mat[k].ior = (pl_q16)lround(ior * 65536);
+		}
+	CHECK(world_view(&fs, eye, at, 20, 64, 48, 0.5, 30, &v) == 0);
+	pl_render_opts_default(&o);
+	o.method = &pl_method_raytrace;
+	o.depth = 6;
+	o.lighting.n = 0;
+	o.lighting.ambient = PL_Q30_ONE;
+	err = render(&fs.scene, &v, &o, PL_ORDER_RASTER, &f, NULL);
+	CHECK_MSG(err == 0, "prism: %s", pl_err_str(err));
+	if (!err)
+		memcpy(out, f.rgb + 3 * (24 * 64 + 32), 3);
+	frame_free(&f);
+	pl_file_scene_free(&fs);
+}
+
+static void test_prism(void)
+{
+	uint8_t a[3], b[3];
+	prism_centre(1.5, a);
+	prism_centre(1.0, b);
+	printf("  prism: centre pixel with ior 1.5 (%d, %d, %d): total internal reflection "
+	       "twice, back onto the green panel; with ior 1 (%d, %d, %d): straight through onto "
+	       "the red one\n", a[0], a[1], a[2], b[0], b[1], b[2]);
+	CHECK_MSG(a[1] > 200 && a[0] < 40 && a[2] < 40, "ior 1.5: (%d, %d, %d)", a[0], a[1], a[2]);
+	CHECK_MSG(b[0] > 200 && b[1] < 40 && b[2] < 40, "ior 1: (%d, %d, %d)", b[0], b[1], b[2]);
+}
+
+/* ---- interlaced == raster ---- */
+
+static void test_order(void)
+{
+	static const double eye[3] = { 6, -9, 6 }, at[3] = { 0, 0, 1 };
+	pl_file_scene fs;
+	pl_view v;
+	pl_render_opts o;
+	frame a, b;
+	memset(&a, 0, sizeof a);
+	memset(&b, 0, sizeof b);
+	if (load(&fs, "tests/data/teapot.bpt", "tests/data/checker.obj")) {
+		CHECK(0);
+		return;
+	}
+	fs.mat[0].reflect = PL_Q30_ONE / 2;
+	CHECK(world_view(&fs, eye, at, 40, 96, 72, 1, 60, &v) == 0);
+	pl_render_opts_default(&o);
+	o.method = &pl_method_raytrace;
+	o.depth = 3;
+	o.shadows = &pl_shadows_williams;
+	CHECK(render(&fs.scene, &v, &o, PL_ORDER_RASTER, &a, NULL) == 0);
+	CHECK(render(&fs.scene, &v, &o, PL_ORDER_INTERLACED, &b, NULL) == 0);
+	CHECK(a.rgb && b.rgb && memcmp(a.rgb, b.rgb, 96 * 72 * 3) == 0);
+	CHECK(a.id && b.id && memcmp(a.id, b.id, 96 * 72 * sizeof *a.id) == 0);
+	frame_free(&a);
+	frame_free(&b);
+	/* the method is found by name, and is never the default */
+	CHECK(pl_method_find("raytrace") == &pl_method_raytrace);
+	CHECK(pl_method_for_scene(&fs.scene) != &pl_method_raytrace);
+	pl_file_scene_free(&fs);
+}
+
+int main(void)
+{
+	RUN(test_ids);
+	RUN(test_mirror);
+	RUN(test_prism);
+	RUN(test_order);
+	return pl_test_report();
+}
