@@ -288,6 +288,16 @@ static void test_williams(void)
 	check_method(&pl_method_zbuffer, &pl_shadows_williams, &ld, "dir", 3, 99.0);
 }
 
+/* The ray tracer casts its own shadow rays whichever kind is named. */
+static void test_raytrace_shadow_rays(void)
+{
+	tlight ld, lp;
+	CHECK(make_light(&ld, PL_LIGHT_DIR, -2, -1, 1.5) == 0);
+	CHECK(make_light(&lp, PL_LIGHT_POINT, -6, -3, 8) == 0);
+	check_method(&pl_method_raytrace, &pl_shadows_williams, &ld, "dir", 1, 99.5);
+	check_method(&pl_method_raytrace, &pl_shadows_volume, &lp, "point", 1, 99.5);
+}
+
 /* The API's names and the options' checks. */
 static void test_api(void)
 {
@@ -326,6 +336,7 @@ int main(void)
 	if (ok) {
 		RUN(test_api);
 		RUN(test_williams);
+		RUN(test_raytrace_shadow_rays);
 	}
 	teardown();
 	return pl_test_report();
