@@ -1,0 +1,306 @@
+/* The frame of the patch scan-line methods (psurf.h): the shared Y scan of vis.h
+** over all primitives (patches and, in mixed scenes, polygon faces), the active
+** pieces in the pool, one scan line at a time, opaque fragments into the line
+** depth buffer, then the transparent ones back to front. */
+#include "psurf.h"
+
+/* A transparent span waiting for the back-to-front pass. */
+typedef struct ps_tspan {
+	ps_span sp;
+	uint16_t piece;
+	int64_t key;                 /* depth at the span's middle (farthest first) */
+} ps_tspan;
+
+#define PS_MAX_TSPANS 96
+
+static void prim_locate(const psurf *ps, uint32_t k, uint32_t *o, uint32_t *i)
+{
+	uint32_t lo = 0, hi = ps->fr->scene->nobj;
+	while (hi - lo > 1) {
+		uint32_t mid = (lo + hi) / 2;
+		if (ps->obj_first[mid] <= k)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	*o = lo;
+	*i = k - ps->obj_first[lo];
+}
+
+static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
+{
+	psurf *ps = ctx;
+	uint32_t o, i;
+	const pl_object *ob;
+	prim_locate(ps, k, &o, &i);
+	ob = &ps->fr->scene->obj[o];
+	if (ob->mesh)
+		return ps_face_rows(ps, ob, i, y0, y1);
+	return ps_patch_rows(ps, &ob->patches->patch[i], y0, y1);
+}
+
+static size_t chunk_bytes(void)
+{
+	return PS_CHUNK * (sizeof(pl_depth) + 3 * sizeof(pl_q30) + 2 * sizeof(pl_q30)) + 4 * PL_ARENA_ALIGN;
+}
+
+static int has_transparent(const pl_scene *s)
+{
+	uint32_t k;
+	for (k = 0; k < s->nmat; k++)
+		if (s->mat[k].transmit > 0)
+			return 1;
+	return 0;
+}
+
+size_t ps_arena_bytes(const pl_frame *fr)
+{
+	const pl_scene *s = fr->scene;
+	size_t n = pl_yscan_bytes(fr, pl_scene_prims(s)) + ((size_t)s->nobj + 1) * sizeof(uint32_t);
+	size_t sc = ps_scratch_bytes(), ch = chunk_bytes();
+	size_t per = sizeof(ps_piece) + sizeof(ps_sil) + PS_MAX_SAMP * sizeof(ps_samp) + 64;
+	n += (sc > ch ? sc : ch) + 4 * PL_ARENA_ALIGN;
+	if (has_transparent(s))
+		n += PS_MAX_TSPANS * sizeof(ps_tspan) + PL_ARENA_ALIGN;
+	/* the active set: every piece of every patch at once in the worst case (a
+	** conservative bound; the peak is the largest active set) */
+	n += (size_t)pl_scene_prims(s) * per + 64 * 1024;
+	return n;
+}
+
+/* ---- fragments ------------------------------------------------------------------------- */
+
+void ps_flush(psurf *ps)
+{
+	pl_span sp;
+	int32_t n = ps->cn, i;
+	if (!n)
+		return;
+	if (ps->cdir < 0) {
+		/* a run from right to left: reverse it */
+		for (i = 0; i < n / 2; i++) {
+			int32_t j = n - 1 - i, k;
+			pl_depth z = ps->cz[i];
+			ps->cz[i] = ps->cz[j];
+			ps->cz[j] = z;
+			for (k = 0; k < 3; k++) {
+				pl_q30 t = ps->cnrm[3 * i + k];
+				ps->cnrm[3 * i + k] = ps->cnrm[3 * j + k];
+				ps->cnrm[3 * j + k] = t;
+			}
+			for (k = 0; k < 2; k++) {
+				pl_q30 t = ps->cst[2 * i + k];
+				ps->cst[2 * i + k] = ps->cst[2 * j + k];
+				ps->cst[2 * j + k] = t;
+			}
+		}
+		ps->cx0 -= n - 1;
+	}
+	memset(&sp, 0, sizeof sp);
+	sp.y = ps->y;
+	sp.x0 = ps->cx0;
+	sp.x1 = ps->cx0 + n;
+	sp.id = ps->cpc->id;
+	sp.mat = &ps->fr->scene->mat[ps->cpc->mat];
+	sp.array = PL_SPAN_Z | PL_SPAN_NRM | (ps->need_st ? PL_SPAN_ST : 0u);
+	sp.za = ps->cz;
+	sp.na = ps->cnrm;
+	sp.sta = ps->cst;
+	pl_line_put(ps->fr, &sp, (unsigned)ps->cmode);
+	ps->cn = 0;
+}
+
+void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+             pl_q30 u, pl_q30 v)
+{
+	int32_t i;
+	if (x < 0 || x >= ps->fr->width)
+		return;
+	if (ps->cn) {
+		int next = ps->cdir > 0 ? ps->cx0 + ps->cn : ps->cx0 - ps->cn;
+		if (pc != ps->cpc || ps->cn == PS_CHUNK ||
+		    (x != next && !(ps->cn == 1 && x == ps->cx0 - 1)))
+			ps_flush(ps);
+		else if (ps->cn == 1 && x == ps->cx0 - 1)
+			ps->cdir = -1;
+	}
+	if (!ps->cn) {
+		ps->cpc = pc;
+		ps->cx0 = x;
+		ps->cdir = 1;
+	}
+	i = ps->cn++;
+	ps->cz[i] = z;
+	ps->cnrm[3 * i] = n[0];
+	ps->cnrm[3 * i + 1] = n[1];
+	ps->cnrm[3 * i + 2] = n[2];
+	if (ps->need_st)
+		ps_patch_st(pc, u, v, &ps->cst[2 * i], &ps->cst[2 * i + 1]);
+}
+
+/* ---- the frame --------------------------------------------------------------------------- */
+
+static void retire(psurf *ps, int32_t next_row)
+{
+	uint16_t *link = &ps->active;
+	while (*link) {
+		ps_piece *pc = pl_pool_ptr(&ps->pool, *link);
+		if (pc->r1 < next_row) {
+			uint16_t h = *link;
+			*link = pc->next;
+			ps_free_piece(ps, h);
+		} else {
+			link = &pc->next;
+		}
+	}
+	ps_retire_faces(ps);
+}
+
+static int cmp_key(const ps_tspan *a, const ps_tspan *b)
+{
+	return a->key > b->key ? -1 : a->key < b->key ? 1 : 0;
+}
+
+/* Pieces of the row: the opaque ones into the depth buffer, transparent spans
+** collected (their X scan runs later, back to front). */
+static void row_pieces(psurf *ps, int transparent)
+{
+	uint16_t h;
+	for (h = ps->active; h;) {
+		const ps_piece *pc = pl_pool_ptr(&ps->pool, h);
+		int tr = ps->fr->scene->mat[pc->mat].transmit > 0;
+		if (ps->y >= pc->r0 && ps->y <= pc->r1 && tr == transparent)
+			ps_row_piece(ps, pc);
+		h = pc->next;
+	}
+	ps_flush(ps);
+}
+
+/* The X scan of transparent spans, recorded instead of drawn. */
+static void collect_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
+{
+	ps_tspan *t;
+	pl_fpoint f;
+	if (ps->ntsp >= ps->ctsp)
+		return;
+	t = &ps->tsp[ps->ntsp++];
+	t->sp = *sp;
+	t->piece = (uint16_t)((const unsigned char *)pc - ps->pool.base) / PL_POOL_UNIT + 1;
+	pl_fpatch_eval(&pc->fp, sp->ul + (sp->ur - sp->ul) / 2, sp->vl + (sp->vr - sp->vl) / 2, 1, &f);
+	/* W in a common scale (Q16) */
+	t->key = pc->fp.sh >= 16 ? (int64_t)f.d[PL_FD_P][2] * ((int64_t)1 << (pc->fp.sh - 16 > 30 ? 30 : pc->fp.sh - 16))
+	                         : pl_fsar(f.d[PL_FD_P][2], (unsigned)(16 - pc->fp.sh));
+}
+
+static int run_row(psurf *ps)
+{
+	pl_frame *fr = ps->fr;
+	pl_line_begin(fr, ps->y);
+	ps->cmode = PL_PUT_RESOLVE;
+	row_pieces(ps, 0);
+	ps_row_faces(ps);
+	ps_shade_line(fr);
+	if (ps->tsp) {
+		/* transparent surfaces: spans first, then drawn farthest first */
+		const ps_xmethod *xm = ps->xm;
+		ps_xmethod collect;
+		uint32_t i, j;
+		collect = *xm;
+		collect.span = collect_span;
+		ps->xm = &collect;
+		ps->ntsp = 0;
+		row_pieces(ps, 1);
+		ps->xm = xm;
+		for (i = 1; i < ps->ntsp; i++) {
+			ps_tspan t = ps->tsp[i];
+			j = i;
+			while (j > 0 && cmp_key(&ps->tsp[j - 1], &t) > 0) {
+				ps->tsp[j] = ps->tsp[j - 1];
+				j--;
+			}
+			ps->tsp[j] = t;
+		}
+		ps->cmode = PL_PUT_OVER;
+		ps->transparent_pass = 1;
+		for (i = 0; i < ps->ntsp; i++) {
+			const ps_piece *pc = pl_pool_ptr(&ps->pool, ps->tsp[i].piece);
+			xm->span(ps, pc, &ps->tsp[i].sp);
+			ps_flush(ps);
+		}
+		ps->transparent_pass = 0;
+		ps->cmode = PL_PUT_RESOLVE;
+	}
+	return pl_line_end(fr);
+}
+
+int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
+{
+	psurf ps;
+	const pl_scene *s = fr->scene;
+	uint32_t k, n = 0;
+	int err, p;
+	size_t sb;
+	unsigned char *sc;
+	memset(&ps, 0, sizeof ps);
+	ps.fr = fr;
+	ps.xm = xm;
+	ps.mctx = mctx;
+	ps.need_st = fr->keep_st;
+	ps.near_q32 = (int64_t)fr->cam.znear * PL_Q16_ONE;
+	ps.obj_first = pl_arena_array(fr->arena, (size_t)s->nobj + 1, sizeof(uint32_t));
+	if (!ps.obj_first)
+		return PL_ERR_NOMEM;
+	for (k = 0; k < s->nobj; k++) {
+		ps.obj_first[k] = n;
+		n += s->obj[k].mesh ? s->obj[k].mesh->nface : s->obj[k].patches->n;
+	}
+	ps.obj_first[s->nobj] = n;
+	ps.nprim = n;
+	if ((err = pl_yscan_init(&ps.ys, fr, n, prim_rows, &ps)))
+		return err;
+	sb = ps_scratch_bytes();
+	if (sb < chunk_bytes())
+		sb = chunk_bytes();
+	sc = pl_arena_alloc(fr->arena, sb);
+	if (!sc)
+		return PL_ERR_NOMEM;
+	ps.scratch = sc;
+	ps.scratch_bytes = sb;
+	/* the chunk shares the scratch: pieces are prepared only between rows */
+	ps.cz = (pl_depth *)(void *)sc;
+	ps.cnrm = (pl_q30 *)(void *)(sc + PS_CHUNK * sizeof(pl_depth));
+	ps.cst = ps.cnrm + 3 * PS_CHUNK;
+	if (has_transparent(s)) {
+		ps.tsp = pl_arena_array(fr->arena, PS_MAX_TSPANS, sizeof(ps_tspan));
+		if (!ps.tsp)
+			return PL_ERR_NOMEM;
+		ps.ctsp = PS_MAX_TSPANS;
+	}
+	pl_pool_init(&ps.pool, fr->arena);
+	for (p = 0; p < ps.ys.npasses; p++) {
+		int32_t y;
+		pl_yscan_pass(&ps.ys, p);
+		pl_pool_reset(&ps.pool);
+		ps.active = 0;
+		ps.faces = 0;
+		for (y = ps.ys.first; y < fr->height; y += ps.ys.step) {
+			uint32_t a, b, q;
+			pl_yscan_entering(&ps.ys, y, &a, &b);
+			ps.y = y;
+			ps.yc = (int64_t)y * PL_Q16_ONE + PL_Q16_ONE / 2;
+			for (q = a; q < b; q++) {
+				uint32_t o, i;
+				const pl_object *ob;
+				prim_locate(&ps, ps.ys.order[q], &o, &i);
+				ob = &s->obj[o];
+				err = ob->mesh ? ps_enter_face(&ps, ob, i) : ps_enter_patch(&ps, ob, i);
+				if (err)
+					return err;
+			}
+			if ((err = run_row(&ps)))
+				return err;
+			retire(&ps, y + ps.ys.step);
+		}
+	}
+	return 0;
+}
