@@ -150,6 +150,17 @@ static inline int64_t xf_floor(xf a)
 
 /* --- the frame's analysis state (in the arena) --- */
 
+/* The last patch evaluated, in power form: Q(s, t) = sum_ij c[k][i][j] s^i t^j per
+** coordinate k, the coefficients exact integers (Bezier [M] B [M]^T) scaled by 2^f,
+** f chosen so that every Horner step of pl_ana_eval() stays below 2^62. */
+typedef struct ana_poly {
+	const pl_patch *p;          /* NULL: empty */
+	int64_t c[3][4][4];
+	unsigned f;
+	int ok;                     /* 0: coefficients too large (not a scene-checked
+	                               patch): pl_patch_eval() is used instead */
+} ana_poly;
+
 enum { MAP_NONE = 0, MAP_SEQ, MAP_DIV, MAP_STEP, MAP_DRAFT };
 enum { LEG_NONE = 0, LEG_BAR, LEG_SWATCH, LEG_TEXT };
 
@@ -184,11 +195,15 @@ struct pl_ana {
 	pl_vec3 ha;                 /* highlight: a point of the light plane (working) */
 	xf hinv;                    /* highlight: 1 / period (1 / world length) */
 	pl_nvec3 pull;              /* draft: unit pull direction, working space */
+	pl_nvec3 light;             /* isophote: the first light's direction (working) */
+	pl_vec3 light_pos;          /* isophote: its position when a point light */
+	int light_point;
 	int64_t draft;              /* draft: band limit, Q32.32 degrees */
 	/* continuity */
 	uint8_t *cls;               /* 4 per primitive (id - 1): class of each border */
 	uint32_t nprims;
 	pl_q16 line_px;
+	ana_poly poly;              /* evaluation cache */
 	/* lookup cache (per line) */
 	uint32_t last_id;
 	const pl_patch *last_patch;
@@ -230,6 +245,12 @@ int pl_ana_cont_init(pl_frame *fr, pl_ana *a);
 ** from the evaluated point (order >= 1); w_q16 = -z_e of the point. */
 int pl_ana_cont_pixel(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_patch_point *pt,
                       pl_q16 w_q16);
+
+/* The patch at (s, t) (clamped) with its derivatives up to order 2, as
+** pl_patch_eval(p, s, t, 2, pt) gives them (Q16.16, rounded to nearest) but by
+** Horner's rule on the power form cached in a->poly (one conversion per change of
+** patch), a third of the instructions. */
+void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_point *pt);
 
 /* The fundamental forms at an evaluated point (order >= 2) with unit normal n
 ** (working space, the sign the caller wants for L, M, N). D = EG - F^2 is formed

@@ -230,6 +230,120 @@ int64_t pl_ana_atan2(int64_t y, int64_t x)
 	return z;
 }
 
+/* ---- evaluation ------------------------------------------------------------------- */
+
+static const int32_t bez_pow[4][4] = {   /* power coefficient k of B_i: [k][i] */
+	{ 1, 0, 0, 0 }, { -3, 3, 0, 0 }, { 3, -6, 3, 0 }, { -1, 3, -3, 1 }
+};
+
+static void poly_from(ana_poly *q, const pl_patch *p)
+{
+	int64_t t[4][4];
+	uint64_t m = 0;
+	int k, i, j, a;
+	unsigned n;
+	q->p = p;
+	for (k = 0; k < 3; k++) {
+		/* t = B M^T (along t), then c = M t (along s): exact, |c| < 144 * 2^31 */
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++) {
+				int64_t v = 0;
+				for (a = 0; a < 4; a++) {
+					const pl_vec3 *b = &p->b[i][a];
+					v += (int64_t)bez_pow[j][a] * (k == 0 ? b->x : k == 1 ? b->y : b->z);
+				}
+				t[i][j] = v;
+			}
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++) {
+				int64_t v = 0;
+				for (a = 0; a < 4; a++)
+					v += (int64_t)bez_pow[i][a] * t[a][j];
+				q->c[k][i][j] = v;
+				m |= v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+			}
+	}
+	/* Horner bounds (parameters Q26): with |c| 2^f < 2^29 every partial sum of
+	** pass 1 is below 2^32 (8 |c| for the second derivative), of pass 2 below 2^35,
+	** and every product with a parameter below 2^61 */
+	n = ana_bitlen64(m);
+	q->ok = n <= 28;
+	q->f = n <= 28 ? (29 - n > 14 ? 14u : 29u - n) : 0u;
+	if (q->ok)
+		for (k = 0; k < 3; k++)
+			for (i = 0; i < 4; i++)
+				for (j = 0; j < 4; j++)
+					q->c[k][i][j] *= (int64_t)1 << q->f;
+}
+
+/* floor((v + 2^(n-1)) / 2^n) without branches: round half up (|v| < 2^62, n in
+** [1, 62]); the sign is folded in with exclusive-ors, so no negative value is
+** shifted (the floor of a negative x / 2^n is ~(~x >> n)). */
+static inline int64_t rsar(int64_t v, unsigned n)
+{
+	uint64_t u = (uint64_t)(v + ((int64_t)1 << (n - 1))), m = (uint64_t)0 - (u >> 63);
+	uint64_t r = ((u ^ m) >> n) ^ m;
+	return r >> 63 ? -(int64_t)(~r) - 1 : (int64_t)r;
+}
+
+void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_point *pt)
+{
+	ana_poly *q = &a->poly;
+	int64_t g[3][3][4];            /* [k][derivative in t][power of s], Q(16 + f) */
+	int64_t S1, S2, S3, T1, T2, T3;
+	const int64_t one = (int64_t)1 << 26;
+	int k, i;
+	unsigned f;
+	if (q->p != p)
+		poly_from(q, p);
+	if (!q->ok) {
+		pl_patch_eval(p, s, t, 2, pt);
+		return;
+	}
+	s = s < 0 ? 0 : s > PL_Q30_ONE ? PL_Q30_ONE : s;
+	t = t < 0 ? 0 : t > PL_Q30_ONE ? PL_Q30_ONE : t;
+	/* powers of the parameters in Q26; every sum below is one rounding: terms
+	** |c| 2^f < 2^29 times powers <= 2^26, partial results as bounded above */
+	S1 = (s + 8) >> 4;
+	T1 = (t + 8) >> 4;
+	S2 = (S1 * S1 + (one >> 1)) >> 26;
+	T2 = (T1 * T1 + (one >> 1)) >> 26;
+	S3 = (S2 * S1 + (one >> 1)) >> 26;
+	T3 = (T2 * T1 + (one >> 1)) >> 26;
+	f = q->f;
+	for (k = 0; k < 3; k++)
+		for (i = 0; i < 4; i++) {
+			const int64_t *c = q->c[k][i];
+			g[k][0][i] = rsar(c[0] * one + c[1] * T1 + c[2] * T2 + c[3] * T3, 26);
+			g[k][1][i] = rsar(c[1] * one + 2 * c[2] * T1 + 3 * c[3] * T2, 26);
+			g[k][2][i] = rsar(2 * c[2] * one + 6 * c[3] * T1, 26);
+		}
+	for (k = 0; k < 3; k++) {
+		const int64_t *g0 = g[k][0], *g1 = g[k][1], *g2 = g[k][2];
+		unsigned sh = 26 + f;
+		int32_t v[6];
+		v[0] = pl_sat32(rsar(g0[0] * one + g0[1] * S1 + g0[2] * S2 + g0[3] * S3, sh), 0);
+		v[1] = pl_sat32(rsar(g0[1] * one + 2 * g0[2] * S1 + 3 * g0[3] * S2, sh), 0);
+		v[2] = pl_sat32(rsar(g1[0] * one + g1[1] * S1 + g1[2] * S2 + g1[3] * S3, sh), 0);
+		v[3] = pl_sat32(rsar(2 * g0[2] * one + 6 * g0[3] * S1, sh), 0);
+		v[4] = pl_sat32(rsar(g1[1] * one + 2 * g1[2] * S1 + 3 * g1[3] * S2, sh), 0);
+		v[5] = pl_sat32(rsar(g2[0] * one + g2[1] * S1 + g2[2] * S2 + g2[3] * S3, sh), 0);
+		if (k == 0) {
+			pt->d[0][0].x = v[0]; pt->d[1][0].x = v[1]; pt->d[0][1].x = v[2];
+			pt->d[2][0].x = v[3]; pt->d[1][1].x = v[4]; pt->d[0][2].x = v[5];
+		} else if (k == 1) {
+			pt->d[0][0].y = v[0]; pt->d[1][0].y = v[1]; pt->d[0][1].y = v[2];
+			pt->d[2][0].y = v[3]; pt->d[1][1].y = v[4]; pt->d[0][2].y = v[5];
+		} else {
+			pt->d[0][0].z = v[0]; pt->d[1][0].z = v[1]; pt->d[0][1].z = v[2];
+			pt->d[2][0].z = v[3]; pt->d[1][1].z = v[4]; pt->d[0][2].z = v[5];
+		}
+	}
+	pt->s = s;
+	pt->t = t;
+	pt->order = 2;
+}
+
 /* ---- fundamental forms and curvature -------------------------------------------- */
 
 static inline uint32_t mag32(int32_t v)
@@ -295,12 +409,69 @@ static int64_t dot60(pl_nvec3 a, pl_nvec3 b)
 }
 
 /* The curvature value of the mode (world units). */
-static xf curvature_value(const pl_ana *a, const pl_patch_point *pt, pl_nvec3 nw)
+static inline uint64_t mag64(int64_t v)
 {
-	ana_ff f;
-	xf K, H, disc, sq;
-	pl_ana_forms(pt, nw, &f);
-	curvatures(&f, &K, &H);
+	return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+}
+
+/* Right shift that brings magnitude m below 2^bits. */
+static inline unsigned fit_shift(uint64_t m, unsigned bits)
+{
+	unsigned n = ana_bitlen64(m);
+	return n > bits ? n - bits : 0;
+}
+
+static inline int64_t shr(int64_t v, unsigned n)
+{
+	return n ? pl_rshr64(v, n) : v;
+}
+
+/* K and H (working units) the short way: E, F, G, L, M, N and Qs x Qt exact in 64
+** bits, each group brought to 30-bit integers with one common exponent (block
+** floating point), the numerators LN - M^2, EN - 2FM + GL and EG - F^2 = |Qs x Qt|^2
+** formed exactly from those in 64 bits, two xf quotients. Same precision as
+** pl_ana_forms() + curvatures() (30 bits for the largest of each group), a third of
+** the instructions. Tangents beyond 2^29 (never for a scene-checked patch) take the
+** xf path. */
+static void curvatures_fast(const pl_patch_point *pt, pl_nvec3 n, xf *K, xf *H)
+{
+	pl_vec3 a = pt->d[1][0], b = pt->d[0][1], ss = pt->d[2][0], st = pt->d[1][1], tt = pt->d[0][2];
+	int64_t E, F, G, L, M, N, c0, c1, c2, D, nk, nh;
+	unsigned se, sl, sc;
+	if ((mag32(a.x) | mag32(a.y) | mag32(a.z) | mag32(b.x) | mag32(b.y) | mag32(b.z)) >= (1u << 29)) {
+		ana_ff f;
+		pl_ana_forms(pt, n, &f);
+		curvatures(&f, K, H);
+		return;
+	}
+	E = (int64_t)a.x * a.x + (int64_t)a.y * a.y + (int64_t)a.z * a.z;      /* Q32, < 2^60 */
+	F = (int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z;
+	G = (int64_t)b.x * b.x + (int64_t)b.y * b.y + (int64_t)b.z * b.z;
+	L = (int64_t)n.x * ss.x + (int64_t)n.y * ss.y + (int64_t)n.z * ss.z;   /* Q46, < 3 * 2^61 */
+	M = (int64_t)n.x * st.x + (int64_t)n.y * st.y + (int64_t)n.z * st.z;
+	N = (int64_t)n.x * tt.x + (int64_t)n.y * tt.y + (int64_t)n.z * tt.z;
+	c0 = (int64_t)a.y * b.z - (int64_t)a.z * b.y;                          /* Q32 */
+	c1 = (int64_t)a.z * b.x - (int64_t)a.x * b.z;
+	c2 = (int64_t)a.x * b.y - (int64_t)a.y * b.x;
+	se = fit_shift(mag64(E) | mag64(F) | mag64(G), 30);
+	sl = fit_shift(mag64(L) | mag64(M) | mag64(N), 30);
+	sc = fit_shift(mag64(c0) | mag64(c1) | mag64(c2), 30);
+	E = shr(E, se); F = shr(F, se); G = shr(G, se);
+	L = shr(L, sl); M = shr(M, sl); N = shr(N, sl);
+	c0 = shr(c0, sc); c1 = shr(c1, sc); c2 = shr(c2, sc);
+	/* all below 2^30 (2^30 itself after rounding up): every sum below is < 2^63 */
+	D = c0 * c0 + c1 * c1 + c2 * c2;
+	nk = L * N - M * M;
+	nh = E * N - 2 * F * M + G * L;
+	*K = xf_div(xf_make(nk, 2 * ((int32_t)sl - 46)), xf_make(D, 2 * ((int32_t)sc - 32)));
+	*H = xf_div(xf_make(nh, (int32_t)se - 32 + (int32_t)sl - 46),
+	            xf_make(D, 2 * ((int32_t)sc - 32) + 1));
+}
+
+/* The mode's value from K and H (working units) in world units. */
+static xf curvature_from(const pl_ana *a, xf K, xf H)
+{
+	xf disc, sq;
 	if (a->mode == PL_ANALYSIS_GAUSS)
 		return xf_ldexp(K, 2 * a->k);
 	if (a->mode == PL_ANALYSIS_MEAN)
@@ -313,6 +484,70 @@ static xf curvature_value(const pl_ana *a, const pl_patch_point *pt, pl_nvec3 nw
 		return xf_ldexp(xf_add(H, sq), a->k);
 	/* radius: 1 / the larger |principal curvature| */
 	return xf_ldexp(xf_div(xf_int(1), xf_add(xf_abs(H), sq)), -a->k);
+}
+
+/* K and H from the unnormalised normal c = Qs x Qt (|c|^2 = EG - F^2), turned by
+** `sign` towards the viewer: with L' = c.Qss = |c| L and so on,
+**   K = (L'N' - M'^2) / |c|^4,  H = (EN' - 2FM' + GL') / (2 |c|^3),
+** c brought to 30-bit integers first (exponent 2^sc), so L', M', N' (< 3 * 2^55)
+** and the numerators are exact in 64 bits after one more common shift. */
+static void curvatures_cross(const pl_patch_point *pt, const int64_t c[3], pl_vec3 eye, xf *K, xf *H)
+{
+	pl_vec3 a = pt->d[1][0], b = pt->d[0][1], ss = pt->d[2][0], st = pt->d[1][1], tt = pt->d[0][2];
+	pl_vec3 q = pt->d[0][0];
+	unsigned sc = fit_shift(mag64(c[0]) | mag64(c[1]) | mag64(c[2]), 30), se, sl;
+	int64_t c0 = shr(c[0], sc), c1 = shr(c[1], sc), c2 = shr(c[2], sc);
+	int64_t E, F, G, L, M, N, nk, nh, D;
+	xf d, d32;
+	/* facing: c . (eye - Q) with |c| < 2^30 and |eye - Q| < 2^31 + 2^20: < 2^63 */
+	if (c0 * ((int64_t)eye.x - q.x) + c1 * ((int64_t)eye.y - q.y) + c2 * ((int64_t)eye.z - q.z) < 0) {
+		c0 = -c0;
+		c1 = -c1;
+		c2 = -c2;
+	}
+	E = (int64_t)a.x * a.x + (int64_t)a.y * a.y + (int64_t)a.z * a.z;      /* Q32, < 2^60 */
+	F = (int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z;
+	G = (int64_t)b.x * b.x + (int64_t)b.y * b.y + (int64_t)b.z * b.z;
+	L = c0 * ss.x + c1 * ss.y + c2 * ss.z;     /* Q(16 + 32 - sc) */
+	M = c0 * st.x + c1 * st.y + c2 * st.z;
+	N = c0 * tt.x + c1 * tt.y + c2 * tt.z;
+	D = c0 * c0 + c1 * c1 + c2 * c2;           /* Q(64 - 2 sc), < 3 * 2^60 */
+	se = fit_shift(mag64(E) | mag64(F) | mag64(G), 30);
+	sl = fit_shift(mag64(L) | mag64(M) | mag64(N), 30);
+	E = shr(E, se); F = shr(F, se); G = shr(G, se);
+	L = shr(L, sl); M = shr(M, sl); N = shr(N, sl);
+	nk = L * N - M * M;
+	nh = E * N - 2 * F * M + G * L;
+	/* exponents: L' = L 2^(sl + sc - 48), E = E 2^(se - 32), |c|^2 = D 2^(2 sc - 64) */
+	d = xf_make(D, 2 * (int32_t)sc - 64);
+	d32 = xf_mul(d, xf_sqrt(d));
+	*K = xf_div(xf_make(nk, 2 * ((int32_t)sl + (int32_t)sc - 48)), xf_mul(d, d));
+	*H = xf_div(xf_make(nh, (int32_t)se - 32 + (int32_t)sl + (int32_t)sc - 48), xf_ldexp(d32, 1));
+}
+
+/* The curvature value of the mode (world units); -1 without a normal. */
+static int curvature_value(const pl_ana *a, const pl_patch_point *pt, pl_vec3 eye, xf *out)
+{
+	pl_vec3 qs = pt->d[1][0], qt = pt->d[0][1], q = pt->d[0][0];
+	uint32_t ma = mag32(qs.x) | mag32(qs.y) | mag32(qs.z), mb = mag32(qt.x) | mag32(qt.y) | mag32(qt.z);
+	int64_t c[3];
+	xf K, H;
+	pl_vec3_cross64(qs, qt, c);
+	if ((mag64(c[0]) | mag64(c[1]) | mag64(c[2])) >> 1 > ((uint64_t)ma + mb) << 10 &&
+	    (ma | mb) < (1u << 29)) {
+		curvatures_cross(pt, c, eye, &K, &H);
+	} else {
+		/* (nearly) degenerate: the limit normal */
+		pl_nvec3 nw;
+		if (pl_patch_point_normal(pt, &nw))
+			return -1;
+		if (((int64_t)eye.x - q.x) * nw.x + ((int64_t)eye.y - q.y) * nw.y +
+		    ((int64_t)eye.z - q.z) * nw.z < 0)
+			nw = (pl_nvec3){ -nw.x, -nw.y, -nw.z };
+		curvatures_fast(pt, nw, &K, &H);
+	}
+	*out = curvature_from(a, K, H);
+	return 0;
 }
 
 static const pl_c15 stripe_rgb[2][3] = {
@@ -338,50 +573,142 @@ static void set_rgb(pl_c15 out[3], const pl_c15 c[3])
 /* The mode's value (and colour when out != NULL) at (s, t) of patch p seen along the
 ** eye-space unit view direction v (towards the viewer). Returns 0 or -1 when
 ** there is no value (no normal, a normal line missing the light plane). */
-static int analyse(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_patch *p,
-                   const pl_material *mat, pl_q30 s, pl_q30 t, pl_nvec3 v, xf *val,
+/* The unit normal of an evaluated point: Qs x Qt (exact in 64 bits) where it stands
+** well above the rounding noise of the Q16 tangents (as pl_patch_point_normal()
+** decides), else pl_patch_point_normal()'s limit. */
+static int point_normal(const pl_patch_point *pt, pl_nvec3 *n)
+{
+	pl_vec3 a = pt->d[1][0], b = pt->d[0][1];
+	int64_t c[3];
+	uint32_t ma = mag32(a.x) | mag32(a.y) | mag32(a.z), mb = mag32(b.x) | mag32(b.y) | mag32(b.z);
+	uint64_t mc;
+	pl_q30 u[3];
+	pl_vec3_cross64(a, b, c);
+	mc = (c[0] < 0 ? (uint64_t)0 - (uint64_t)c[0] : (uint64_t)c[0]) |
+	     (c[1] < 0 ? (uint64_t)0 - (uint64_t)c[1] : (uint64_t)c[1]) |
+	     (c[2] < 0 ? (uint64_t)0 - (uint64_t)c[2] : (uint64_t)c[2]);
+	if (mc >> 1 <= ((uint64_t)ma + mb) << 10)
+		return pl_patch_point_normal(pt, n);
+	if (pl_normalize64_q30(c[0], c[1], c[2], u))
+		return -1;
+	*n = (pl_nvec3){ u[0], u[1], u[2] };
+	return 0;
+}
+
+/* Working-space direction to eye space (the camera's rotation), rounded. */
+static pl_nvec3 to_eye(const pl_camera *c, pl_nvec3 n)
+{
+	pl_nvec3 r;
+	r.x = (int32_t)rsar((int64_t)c->rot[0][0] * n.x + (int64_t)c->rot[0][1] * n.y + (int64_t)c->rot[0][2] * n.z, 30);
+	r.y = (int32_t)rsar((int64_t)c->rot[1][0] * n.x + (int64_t)c->rot[1][1] * n.y + (int64_t)c->rot[1][2] * n.z, 30);
+	r.z = (int32_t)rsar((int64_t)c->rot[2][0] * n.x + (int64_t)c->rot[2][1] * n.y + (int64_t)c->rot[2][2] * n.z, 30);
+	return r;
+}
+
+/* -z_e of working-space point q (Q16): the third row of the camera's rotation
+** applied to q - eye (each term shifted by 2 first: q - eye may reach 2^32). */
+static pl_q16 eye_w(const pl_camera *c, pl_vec3 q)
+{
+	int64_t z = pl_asr64((int64_t)c->rot[2][0] * ((int64_t)q.x - c->eye.x), 2) +
+	            pl_asr64((int64_t)c->rot[2][1] * ((int64_t)q.y - c->eye.y), 2) +
+	            pl_asr64((int64_t)c->rot[2][2] * ((int64_t)q.z - c->eye.z), 2);
+	return pl_sat32(-pl_rshr64(z, 28), 0);
+}
+
+/* The mode's value (and colour when out != NULL) at (s, t) of patch p, seen from
+** the camera; (px, py) is the pixel (for the view direction), px < 0 for a point
+** that is no pixel's (the automatic range's samples). The normal is turned
+** towards the eye: n . (eye - Q) >= 0, exact in 64 bits. Returns 0 or -1 when
+** there is no value (no normal, a normal line missing the light plane). */
+static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p,
+                   const pl_material *mat, pl_q30 s, pl_q30 t, int32_t px, int32_t py, xf *val,
                    pl_c15 *out)
 {
+	const pl_camera *cam = &fr->cam;
 	pl_patch_point pt;
-	pl_nvec3 nw, ne;
-	pl_patch_eval(p, s, t, 2, &pt);
-	if (pl_patch_point_normal(&pt, &nw)) {
+	pl_nvec3 nw;
+	pl_vec3 q;
+	pl_ana_eval(a, p, s, t, &pt);
+	if (a->mode >= PL_ANALYSIS_GAUSS && a->mode <= PL_ANALYSIS_RADIUS) {
+		if (curvature_value(a, &pt, cam->eye, val)) {
+			if (out)
+				out[0] = out[1] = out[2] = PL_C_ONE / 2;
+			return -1;
+		}
+		if (out)
+			pl_ana_colour(a, *val, out);
+		return 0;
+	}
+	if (point_normal(&pt, &nw)) {
 		if (out)
 			out[0] = out[1] = out[2] = PL_C_ONE / 2;
 		return -1;
 	}
-	ne = pl_camera_dir_to_eye(&fr->cam, nw);
-	if (dot60(ne, v) < 0) {
-		ne = (pl_nvec3){ -ne.x, -ne.y, -ne.z };
+	q = pt.d[0][0];
+	if (((int64_t)cam->eye.x - q.x) * nw.x + ((int64_t)cam->eye.y - q.y) * nw.y +
+	    ((int64_t)cam->eye.z - q.z) * nw.z < 0)
 		nw = (pl_nvec3){ -nw.x, -nw.y, -nw.z };
-	}
 	switch (a->mode) {
-	case PL_ANALYSIS_GAUSS:
-	case PL_ANALYSIS_MEAN:
-	case PL_ANALYSIS_KMIN:
-	case PL_ANALYSIS_KMAX:
-	case PL_ANALYSIS_RADIUS:
-		*val = curvature_value(a, &pt, nw);
-		break;
 	case PL_ANALYSIS_ZEBRA: {
-		/* R = 2 (n.v) n - v, the view ray reflected (Q30); its angle about the lines */
-		int64_t nv2 = 2 * (int64_t)dot30(ne, v);
-		pl_nvec3 r;
-		int64_t phi;
-		r.x = pl_sat32(pl_rshr64(nv2 * ne.x, 30) - v.x, 0);
-		r.y = pl_sat32(pl_rshr64(nv2 * ne.y, 30) - v.y, 0);
-		r.z = pl_sat32(pl_rshr64(nv2 * ne.z, 30) - v.z, 0);
-		phi = pl_ana_atan2(dot60(r, a->zb), dot60(r, a->zc));
+		/* R = 2 (n.v) n - v, the view ray reflected; its angle about the lines. v
+		** need not be unit (R scales with it): the pixel's ray (cx - x, y - cy,
+		** focal) brought below 2^28, or Q - eye for a sample */
+		pl_nvec3 ne = to_eye(cam, nw);
+		int64_t v[3], nv, phi, r[3];
+		unsigned sh;
+		int k;
+		if (px >= 0) {
+			v[0] = (int64_t)cam->cx - (px * PL_Q16_ONE + PL_Q16_ONE / 2);
+			v[1] = (int64_t)(py * PL_Q16_ONE + PL_Q16_ONE / 2) - cam->cy;
+			v[2] = cam->focal;
+		} else {
+			pl_vec3 e;
+			pl_camera_to_eye(cam, q, &e);
+			v[0] = -(int64_t)e.x;
+			v[1] = -(int64_t)e.y;
+			v[2] = -(int64_t)e.z;
+		}
+		sh = fit_shift(mag64(v[0]) | mag64(v[1]) | mag64(v[2]), 28);
+		for (k = 0; k < 3; k++)
+			v[k] = shr(v[k], sh);
+		nv = rsar(ne.x * v[0] + ne.y * v[1] + ne.z * v[2], 30);    /* < 2^29 */
+		r[0] = rsar(2 * nv * ne.x, 30) - v[0];
+		r[1] = rsar(2 * nv * ne.y, 30) - v[1];
+		r[2] = rsar(2 * nv * ne.z, 30) - v[2];
+		phi = pl_ana_atan2(r[0] * a->zb.x + r[1] * a->zb.y + r[2] * a->zb.z,
+		                   r[0] * a->zc.x + r[1] * a->zc.y + r[2] * a->zc.z);
 		*val = xf_make(phi, -32);
 		if (out)
 			set_rgb(out, stripe_rgb[((uint64_t)(phi + 180 * PL_ANALYSIS_ONE) /
 			                         (uint64_t)a->zstep) & 1]);
 		return 0;
 	}
+	case PL_ANALYSIS_CONTINUITY: {
+		pl_nvec3 ne = to_eye(cam, nw), v;
+		pl_vec3 e;
+		pl_q30 u[3];
+		int cls;
+		pl_camera_to_eye(cam, q, &e);
+		cls = pl_ana_cont_pixel(fr, a, id, &pt, -e.z);
+		*val = xf_int(cls);
+		if (!out)
+			return 0;
+		if (cls) {
+			set_rgb(out, cont_rgb[cls]);
+			return 0;
+		}
+		if (px >= 0)
+			v = pl_frame_view_dir(fr, px * PL_Q16_ONE + PL_Q16_ONE / 2, py * PL_Q16_ONE + PL_Q16_ONE / 2);
+		else if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
+			v = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+		else
+			v = (pl_nvec3){ u[0], u[1], u[2] };
+		pl_shade_point(&fr->shader, mat, ne, v, e, out);
+		return 0;
+	}
 	case PL_ANALYSIS_HIGHLIGHT: {
 		/* Beier & Chen: the normal line P + mu n meets the light plane (point A,
 		** normal M) at mu = (A - P).M / n.M; lambda = (P + mu n - A).F */
-		pl_vec3 q = pt.d[0][0];
 		int64_t dx = (int64_t)a->ha.x - q.x, dy = (int64_t)a->ha.y - q.y, dz = (int64_t)a->ha.z - q.z;
 		xf nm = xf_make(dot60(nw, a->hm), -60), mu, lam;
 		if (xf_cmp(xf_abs(nm), xf_make(1, -12)) < 0) {
@@ -398,14 +725,11 @@ static int analyse(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_pa
 		return 0;
 	}
 	case PL_ANALYSIS_ISOPHOTE: {
-		pl_nvec3 l = fr->shader.n ? fr->shader.dir[0] : (pl_nvec3){ 0, 0, PL_Q30_ONE };
-		if (fr->shader.n && fr->shader.kind[0] == PL_LIGHT_POINT) {
-			pl_vec3 e;
-			pl_camera_to_eye(&fr->cam, pt.d[0][0], &e);
-			if (pl_vec3_unit(pl_vec3_sub(fr->shader.pos[0], e), &l))
-				l = (pl_nvec3){ 0, 0, PL_Q30_ONE };
-		}
-		*val = xf_make(dot30(ne, l), -30);
+		pl_nvec3 l = a->light;
+		if (a->light_point &&
+		    pl_vec3_unit(pl_vec3_sub(a->light_pos, q), &l))
+			l = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+		*val = xf_make(dot30(nw, l), -30);
 		break;
 	}
 	case PL_ANALYSIS_DRAFT: {
@@ -415,20 +739,6 @@ static int analyse(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_pa
 		*val = xf_make(pl_ana_atan2(x, c), -32);
 		break;
 	}
-	case PL_ANALYSIS_CONTINUITY: {
-		pl_vec3 e;
-		int cls;
-		pl_camera_to_eye(&fr->cam, pt.d[0][0], &e);
-		cls = pl_ana_cont_pixel(fr, a, id, &pt, -e.z);
-		*val = xf_int(cls);
-		if (out) {
-			if (cls)
-				set_rgb(out, cont_rgb[cls]);
-			else
-				pl_shade_point(&fr->shader, mat, ne, v, e, out);
-		}
-		return 0;
-	}
 	default:
 		return -1;
 	}
@@ -437,28 +747,55 @@ static int analyse(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_pa
 	return 0;
 }
 
+static int16_t q15_of(pl_q30 v)
+{
+	int64_t r = pl_rshr64(v, 15);
+	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
+}
+
 int pl_ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
                  int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3])
 {
 	pl_ana *a = fr->ana;
 	const pl_material *mat;
 	const pl_patch *p = pl_ana_patch(a, fr->scene, id, &mat);
-	pl_nvec3 v;
+	int64_t vx, vy, vz;
 	xf val;
-	(void)d;
 	if (!p || x < 0 || x >= a->width)
 		return 0;
-	v = pl_frame_view_dir(fr, x * PL_Q16_ONE + PL_Q16_ONE / 2,
-	                      fr->pipe.y * PL_Q16_ONE + PL_Q16_ONE / 2);
-	/* the fragment's own normal, turned towards the viewer for aux */
-	if (n15 && (int64_t)n15[0] * v.x + (int64_t)n15[1] * v.y + (int64_t)n15[2] * v.z < 0) {
+	/* the fragment's own normal, turned towards the viewer for aux: the view
+	** direction up to its length (pl_frame_view_dir() before normalising) */
+	vx = (int64_t)fr->cam.cx - (x * PL_Q16_ONE + PL_Q16_ONE / 2);
+	vy = (int64_t)(fr->pipe.y * PL_Q16_ONE + PL_Q16_ONE / 2) - fr->cam.cy;
+	vz = fr->cam.focal;
+	if (n15 && n15[0] * vx + n15[1] * vy + n15[2] * vz < 0) {
 		n15[0] = (int16_t)-n15[0];
 		n15[1] = (int16_t)-n15[1];
 		n15[2] = (int16_t)-n15[2];
 	}
-	if (n30 && dot60(*n30, v) < 0)
+	if (n30 && pl_asr64(n30->x * vx + n30->y * vy, 1) + pl_asr64(n30->z * vz, 1) < 0)
 		*n30 = (pl_nvec3){ -n30->x, -n30->y, -n30->z };
-	a->val[a->cur][x] = analyse(fr, a, id, p, mat, st[0], st[1], v, &val, out) == 0
+	if (a->mode == PL_ANALYSIS_CONTINUITY && (n15 || n30)) {
+		/* the border lines over the fragment's own shading (as without analysis) */
+		pl_patch_point pt;
+		int cls;
+		pl_ana_eval(a, p, st[0], st[1], &pt);
+		cls = pl_ana_cont_pixel(fr, a, id, &pt, eye_w(&fr->cam, pt.d[0][0]));
+		a->val[a->cur][x] = cls * PL_ANALYSIS_ONE;
+		if (cls) {
+			set_rgb(out, cont_rgb[cls]);
+		} else if (n15) {
+			pl_shade_fragment(fr, mat, n15, x, fr->pipe.y, d, out);
+		} else {
+			int16_t m[3];
+			m[0] = q15_of(n30->x);
+			m[1] = q15_of(n30->y);
+			m[2] = q15_of(n30->z);
+			pl_shade_fragment(fr, mat, m, x, fr->pipe.y, d, out);
+		}
+		return 1;
+	}
+	a->val[a->cur][x] = analyse(fr, a, id, p, mat, st[0], st[1], x, fr->pipe.y, &val, out) == 0
 	                        ? xf_fixed(val, 32) : PL_ANALYSIS_NONE;
 	return 1;
 }
@@ -471,7 +808,7 @@ static int is_curvature(int mode)
 }
 
 #ifndef PL_ANALYSIS_SAMPLES
-#define PL_ANALYSIS_SAMPLES 2048   /* automatic range: (s, t) samples over all patches */
+#define PL_ANALYSIS_SAMPLES 1024   /* automatic range: (s, t) samples over all patches */
 #endif
 
 typedef struct sample { xf v, w; } sample;
@@ -583,19 +920,15 @@ static int auto_range(pl_frame *fr, pl_ana *a)
 					pl_vec3 e, q, b, d;
 					pl_q16 ix, iy;
 					pl_depth z;
-					pl_q30 u[3];
 					int64_t c[3];
 					xf w, d2, val;
-					pl_patch_eval(p, s, t, 1, &pt);
+					pl_ana_eval(a, p, s, t, &pt);
 					if (pl_camera_to_eye(&fr->cam, pt.d[0][0], &e) ||
 					    pl_camera_project(&fr->cam, e, &ix, &iy, &z) || z == PL_DEPTH_FAR ||
 					    ix < 0 || iy < 0 || ix >= fr->width * PL_Q16_ONE ||
 					    iy >= fr->height * PL_Q16_ONE)
 						continue;
-					if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
-						continue;
-					if (analyse(fr, a, 0, p, NULL, s, t, (pl_nvec3){ u[0], u[1], u[2] },
-					            &val, NULL))
+					if (analyse(fr, a, 0, p, NULL, s, t, -1, 0, &val, NULL))
 						continue;
 					q = pt.d[0][0];
 					b = fr->cam.eye;
@@ -665,6 +998,16 @@ static void setup_vectors(pl_frame *fr, pl_ana *a)
 	pl_vec3 c;
 	pl_q16 r;
 	scene_sphere(fr->scene, &c, &r);
+	if (a->mode == PL_ANALYSIS_ISOPHOTE) {
+		/* the first light in working space (the shader keeps it in eye space) */
+		const pl_lighting *l = &fr->opts->lighting;
+		if (l->n > 0 && l->light[0].kind == PL_LIGHT_POINT) {
+			a->light_point = 1;
+			a->light_pos = l->light[0].v;
+		}
+		a->light = unit_or(l->n > 0 ? l->light[0].v : pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)),
+		                   (pl_nvec3){ 0, 0, PL_Q30_ONE });
+	}
 	if (a->mode == PL_ANALYSIS_ZEBRA) {
 		/* the lines in eye space; the basis across them from the least aligned axis */
 		pl_nvec3 d = { PL_Q30_ONE, 0, 0 }, ax;

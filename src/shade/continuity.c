@@ -328,33 +328,36 @@ int pl_ana_cont_pixel(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl
 	const uint8_t *c;
 	const pl_camera *cam = &fr->cam;
 	int e, best = 0;
-	xf lim;
+	int64_t rhs;
 	if (!id || id > a->nprims || w_q16 <= 0)
 		return 0;
 	c = a->cls + 4 * (size_t)(id - 1);
 	if (!(c[0] | c[1] | c[2] | c[3]))
 		return 0;
-	/* (dp |d_xy| focal / w)^2 < line^2, d the across tangent in eye space */
-	lim = xf_mul(xf_make(a->line_px, -16), xf_make(w_q16, -16));
-	lim = xf_mul(lim, lim);
+	/* on the line when dp |d_xy| focal / w < line_px, d the tangent across the
+	** border in eye space (|d_xy| by the octagon max + 3/8 min, within 7 %) */
+	rhs = (int64_t)a->line_px * w_q16;                            /* Q32, < 2^53 */
 	for (e = 0; e < 4; e++) {
 		pl_q30 dp;
 		pl_vec3 q;
-		int64_t dx, dy;
-		xf len2, dist2;
+		int64_t dx, dy, lo, hi, len, m;
 		if (c[e] <= best)
 			continue;
 		dp = e == 0 ? pt->t : e == 1 ? PL_Q30_ONE - pt->s : e == 2 ? PL_Q30_ONE - pt->t : pt->s;
 		q = e == 0 || e == 2 ? pt->d[0][1] : pt->d[1][0];
+		/* each product < 2^61: the sums fit */
 		dx = pl_rshr64((int64_t)cam->rot[0][0] * q.x + (int64_t)cam->rot[0][1] * q.y +
 		               (int64_t)cam->rot[0][2] * q.z, 30);
 		dy = pl_rshr64((int64_t)cam->rot[1][0] * q.x + (int64_t)cam->rot[1][1] * q.y +
 		               (int64_t)cam->rot[1][2] * q.z, 30);
-		len2 = xf_add(xf_mul(xf_make(dx, -16), xf_make(dx, -16)),
-		              xf_mul(xf_make(dy, -16), xf_make(dy, -16)));
-		dist2 = xf_mul(xf_mul(len2, xf_make((int64_t)dp * dp, -60)),
-		               xf_mul(xf_make(cam->focal, -16), xf_make(cam->focal, -16)));
-		if (xf_cmp(dist2, lim) < 0)
+		dx = dx < 0 ? -dx : dx;
+		dy = dy < 0 ? -dy : dy;
+		hi = dx > dy ? dx : dy;
+		lo = dx > dy ? dy : dx;
+		len = hi + (3 * lo) / 8;                                    /* Q16, < 2^33 */
+		m = ((int64_t)(dp >> 14) * len) >> 16;                      /* dp |d|, Q16 < 2^34 */
+		if (m < ((int64_t)1 << 31) ? m * cam->focal < rhs
+		                           : xf_cmp(xf_mul(xf_int(m), xf_int(cam->focal)), xf_int(rhs)) < 0)
 			best = c[e];
 	}
 	return best;
