@@ -245,7 +245,7 @@ $(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o
 
 $(VM_DIR)/bin/fbdemo: $(FBDEMO_OBJ) $(FBDEMO_PLR) $(PORTSLIB) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) -static $^ -lpthread -lm -o $@
+	$(CC) -static $^ $(shell pkg-config --static --libs libpng 2>/dev/null || echo -lpng16 -lz) -lpthread -lm -o $@
 
 $(VM_DIR)/bin/vmhost: $(BUILD)/obj/tests/vm/vmhost.o $(VM_COMMON) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)

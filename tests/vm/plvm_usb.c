@@ -228,7 +228,8 @@ static int gud_host2(void)
 	pl_gud_config_default(&c);
 	{
 		long end = vm_ms() + 5000;
-		do err = pl_gud_open(&g, &c); while (err == PL_ERR_NODEV && vm_ms() < end && (vm_sleep_ms(100), 1));
+		/* Until the device has enumerated again (opening may fail on the way). */
+		do err = pl_gud_open(&g, &c); while (err != 0 && vm_ms() < end && (vm_sleep_ms(100), 1));
 		vm_check(err == 0, "plugged in again, it opens: %s", err ? g.msg : "ok");
 		if (err == 0)
 			pl_gud_close(&g);
