@@ -47,18 +47,12 @@ typedef struct tlight {
 
 static shscene S;
 
-static int setup(void)
+/* The view from eye to at (world units) and its exact reference. */
+static int set_view(const double eye[3], const double at[3])
 {
-	static const char *const paths[2] = { "tests/data/teapot.bpt", "tests/data/floor.obj" };
-	static const double eye[3] = { 6, -9, 6 }, at[3] = { 0, 0, 1 }, up[3] = { 0, 0, 1 };
-	pl_file_msg msg;
+	static const double up[3] = { 0, 0, 1 };
 	clock_t t0 = clock();
-	memset(&S, 0, sizeof S);
-	if (pl_file_load(&S.fs, paths, 2, &msg)) {
-		printf("  cannot load the scene: %s\n", msg.text);
-		return -1;
-	}
-	pl_file_material(&S.fs.mat[0], 0.8, 0.8, 0.8, 0, 1, 0);
+	rc_image_free(&S.ri);
 	memset(&S.view, 0, sizeof S.view);
 	if (pl_file_point_to_working(&S.fs, eye, &S.view.eye) ||
 	    pl_file_point_to_working(&S.fs, at, &S.view.at) ||
@@ -69,17 +63,32 @@ static int setup(void)
 	S.view.height = H;
 	S.view.znear = (pl_q16)lround(1.0 * S.fs.scale * 65536.0);
 	S.view.zfar = (pl_q16)lround(60.0 * S.fs.scale * 65536.0);
+	if (rc_camera_from_view(&S.rcam, &S.view) || rc_render(&S.rs, &S.rcam, &S.ri))
+		return -1;
+	rc_border_mask(&S.ri, S.away);
+	printf("  reference: %dx%d teapot over a floor from (%g, %g, %g), %ld surface px, %.2f s\n",
+	       W, H, eye[0], eye[1], eye[2], S.ri.hits, (double)(clock() - t0) / CLOCKS_PER_SEC);
+	return 0;
+}
+
+static int setup(void)
+{
+	static const char *const paths[2] = { "tests/data/teapot.bpt", "tests/data/floor.obj" };
+	static const double eye[3] = { 6, -9, 6 }, at[3] = { 0, 0, 1 };
+	pl_file_msg msg;
+	memset(&S, 0, sizeof S);
+	if (pl_file_load(&S.fs, paths, 2, &msg)) {
+		printf("  cannot load the scene: %s\n", msg.text);
+		return -1;
+	}
+	pl_file_material(&S.fs.mat[0], 0.8, 0.8, 0.8, 0, 1, 0);
 	rc_scene_init(&S.rs);
-	if (rc_camera_from_view(&S.rcam, &S.view) || rc_scene_from_pl(&S.rs, &S.fs.scene) ||
-	    rc_render(&S.rs, &S.rcam, &S.ri))
+	if (rc_scene_from_pl(&S.rs, &S.fs.scene))
 		return -1;
 	S.away = (unsigned char *)malloc((size_t)W * H);
 	if (!S.away)
 		return -1;
-	rc_border_mask(&S.ri, S.away);
-	printf("  reference: %dx%d teapot over a floor, %ld surface px, %.2f s\n", W, H, S.ri.hits,
-	       (double)(clock() - t0) / CLOCKS_PER_SEC);
-	return 0;
+	return set_view(eye, at);
 }
 
 static void teardown(void)
@@ -262,7 +271,7 @@ static void check_method(const pl_method *m, const pl_shadows *sh, const tlight 
 	       "(framebuffer %zu), %.2f s\n", pl_shadows_name(sh), pl_method_name(m), lname, pct, n,
 	       bad, shadowed, stats.arena_peak, stats.framebuffer,
 	       (double)(clock() - t0) / CLOCKS_PER_SEC);
-	CHECK_MSG(n > 20000 && shadowed > 3000, "%s: %ld px measured, %ld in shadow", name, n, shadowed);
+	CHECK_MSG(n > 10000 && shadowed > 3000, "%s: %ld px measured, %ld in shadow", name, n, shadowed);
 	CHECK_MSG(pct >= need, "%s/%s %s light: %.3f %% < %.1f %%", pl_shadows_name(sh),
 	          pl_method_name(m), lname, pct, need);
 	/* interlaced emission gives the same picture */
@@ -286,6 +295,44 @@ static void test_williams(void)
 	check_method(&pl_method_zbuffer, &pl_shadows_williams, &lp, "point", 1, 99.5);
 	check_method(&pl_method_watkins, &pl_shadows_williams, &ld, "dir", 1, 99.5);
 	check_method(&pl_method_zbuffer, &pl_shadows_williams, &ld, "dir", 3, 99.0);
+}
+
+static void test_volume(void)
+{
+	tlight ld, lp;
+	CHECK(make_light(&ld, PL_LIGHT_DIR, -2, -1, 1.5) == 0);
+	CHECK(make_light(&lp, PL_LIGHT_POINT, -6, -3, 8) == 0);
+	check_method(&pl_method_zbuffer, &pl_shadows_volume, &ld, "dir", 1, 99.5);
+	check_method(&pl_method_zbuffer, &pl_shadows_volume, &lp, "point", 1, 99.5);
+	check_method(&pl_method_watkins, &pl_shadows_volume, &ld, "dir", 1, 99.5);
+	check_method(&pl_method_watkins, &pl_shadows_volume, &lp, "point", 1, 99.5);
+}
+
+/* The eye inside the teapot's shadow (its own ray to the light meets the
+** teapot): shadow volumes start from a count of 1 there. */
+static void test_eye_in_shadow(void)
+{
+	static const double eye[3] = { 4, 2, 0.3 }, at[3] = { -1, -0.5, 1 };
+	static const double eye0[3] = { 6, -9, 6 }, at0[3] = { 0, 0, 1 };
+	tlight ld;
+	CHECK(make_light(&ld, PL_LIGHT_DIR, -2, -1, 1.5) == 0);
+	CHECK(set_view(eye, at) == 0);
+	{
+		/* the eye's own ray to the light is blocked (exactly) */
+		rc_camera sc;
+		rc_hit h;
+		double e[3], a2[3], up[3] = { 0, 0, 1 };
+		int k;
+		for (k = 0; k < 3; k++) {
+			e[k] = S.rcam.eye[k];
+			a2[k] = e[k] + ld.wd[k];
+		}
+		rc_camera_init(&sc, e, a2, up, 40, 1, 1, 1e-4, 0);
+		CHECK_MSG(rc_cast_ray(&S.rs, &sc, e, ld.wd, &h) == 1, "the eye is not in shadow");
+	}
+	check_method(&pl_method_zbuffer, &pl_shadows_volume, &ld, "dir", 1, 99.5);
+	check_method(&pl_method_zbuffer, &pl_shadows_williams, &ld, "dir", 1, 99.5);
+	CHECK(set_view(eye0, at0) == 0);
 }
 
 /* The ray tracer casts its own shadow rays whichever kind is named. */
@@ -336,6 +383,8 @@ int main(void)
 	if (ok) {
 		RUN(test_api);
 		RUN(test_williams);
+		RUN(test_volume);
+		RUN(test_eye_in_shadow);
 		RUN(test_raytrace_shadow_rays);
 	}
 	teardown();
