@@ -513,12 +513,420 @@ static void test_draft_isophote(void)
 	}
 }
 
+/* ---- the continuity model ---------------------------------------------------------- */
+
+#define CW 480
+#define CH 300
+
+static int load_cont(model *md)
+{
+	static const double e[3] = { 2.5, -3.0, 2.4 }, a[3] = { 2.5, 0.75, 0.25 }, u[3] = { 0, 0, 1 };
+	if (load_model(md, "continuity", "tests/data/continuity.bpt", e, a, u))
+		return -1;
+	md->view.width = CW;
+	md->view.height = CH;
+	return rc_camera_from_view(&md->rcam, &md->view);
+}
+
+/* A method whose (s, t) is the pixel centre's when the build has one, else Catmull. */
+static const pl_method *st_method(void)
+{
+	const pl_method *m = pl_method_find("pixel");
+	return m ? m : &pl_method_catmull;
+}
+
+/* Border e of patch id nearest to (s, t). */
+static int nearest_border(double s, double t)
+{
+	double d[4];
+	int e, b = 0;
+	d[0] = t; d[1] = 1 - s; d[2] = 1 - t; d[3] = s;
+	for (e = 1; e < 4; e++)
+		if (d[e] < d[b])
+			b = e;
+	return b;
+}
+
+static void test_continuity_classes(void)
+{
+	model md;
+	pl_analysis an;
+	capture c;
+	uint8_t *frame = malloc((size_t)CW * CH * 3);
+	long count[6][4][5];
+	/* expected class of border e of patch id (1-based): 0 = not shared */
+	static const int want[6][4] = {
+		{ 0, 0, 0, 0 }, { 0, 1, 0, 0 }, { 0, 2, 0, 1 }, { 0, 3, 0, 2 }, { 0, 4, 0, 3 }, { 0, 0, 0, 4 }
+	};
+	static const uint8_t rgb[5][3] = {
+		{ 0, 0, 0 }, { 0x1a, 0xc8, 0x1a }, { 0xff, 0xd8, 0x00 }, { 0xe8, 0x10, 0x10 }, { 0xe8, 0x10, 0x10 }
+	};
+	size_t i;
+	int id, e, k, colour_bad = 0;
+	long stray = 0;
+	memset(count, 0, sizeof count);
+	CHECK(load_cont(&md) == 0);
+	if (!md.ok || !frame)
+		return;
+	pl_analysis_default(&an, PL_ANALYSIS_CONTINUITY);
+	an.unit_log2 = md.k;
+	an.legend = 0;
+	cap_init(&c, CW, CH);
+	CHECK_EQ(render(&md.fs.scene, &md.view, st_method(), &an, PL_ORDER_RASTER, &c, frame, NULL), 0);
+	for (i = 0; i < (size_t)CW * CH; i++) {
+		int64_t v = c.val[i];
+		int cls;
+		if (!c.id[i] || c.id[i] > 5 || v == PL_ANALYSIS_NONE)
+			continue;
+		cls = (int)(v / PL_ANALYSIS_ONE);
+		if (cls < 0 || cls > 4) {
+			CHECK(cls >= 0 && cls <= 4);
+			continue;
+		}
+		/* the nearest shared border (a line pixel near a corner is also near an
+		** unshared one); pixels far from all of them are strays */
+		{
+			double sv = c.st[2 * i], tv = c.st[2 * i + 1], d[4], best = 2;
+			int b;
+			d[0] = tv; d[1] = 1 - sv; d[2] = 1 - tv; d[3] = sv;
+			e = nearest_border(sv, tv);
+			for (b = 0; b < 4; b++)
+				if (want[c.id[i]][b] && d[b] < best) {
+					best = d[b];
+					e = b;
+				}
+			if (cls && best > 0.1)
+				stray++;
+		}
+		count[c.id[i]][e][cls]++;
+		if (cls && memcmp(frame + 3 * i, rgb[cls], 3) != 0)
+			colour_bad++;
+	}
+	for (id = 1; id <= 5; id++)
+		for (e = 0; e < 4; e++) {
+			long n = 0, right;
+			for (k = 1; k <= 4; k++)
+				n += count[id][e][k];
+			right = want[id][e] ? count[id][e][want[id][e]] : 0;
+			printf("  continuity patch %d border %d: %ld line px (class 1..4: %ld %ld %ld %ld), want %d\n",
+			       id, e, n, count[id][e][1], count[id][e][2], count[id][e][3], count[id][e][4],
+			       want[id][e]);
+			if (want[id][e]) {
+				CHECK_MSG(n > 20, "patch %d border %d: %ld line pixels", id, e, n);
+				CHECK_MSG(right == n, "patch %d border %d: %ld of %ld in class %d", id, e, right, n,
+				          want[id][e]);
+			} else {
+				CHECK_MSG(n == 0, "patch %d border %d (not shared): %ld line pixels", id, e, n);
+			}
+		}
+	CHECK_EQ(colour_bad, 0);
+	CHECK_EQ(stray, 0);
+	cap_free(&c);
+	free(frame);
+	pl_file_scene_free(&md.fs);
+	rc_scene_free(&md.rs);
+}
+
+/* Zebra across the borders of the continuity model: on rows crossing the strip,
+** the stripe angle phi (raw value) just left and right of each border,
+** extrapolated linearly from 3 pixels on each side to the border: its jump and the
+** change of its slope (relative). G2: neither; G1: the slope changes (a kink in
+** the stripes); G0: phi jumps. */
+static void test_zebra_borders(void)
+{
+	model md;
+	pl_analysis an;
+	capture c;
+	double jumps[4][64], slopes[4][64], ref[4][64];
+	int nb[4] = { 0, 0, 0, 0 }, b, y;
+	CHECK(load_cont(&md) == 0);
+	if (!md.ok)
+		return;
+	pl_analysis_default(&an, PL_ANALYSIS_ZEBRA);
+	an.unit_log2 = md.k;
+	an.legend = 0;
+	pl_file_dir_to_working(&md.fs, (const double[3]){ 0, 1, 0 }, &an.lines);
+	cap_init(&c, CW, CH);
+	CHECK_EQ(render(&md.fs.scene, &md.view, st_method(), &an, PL_ORDER_RASTER, &c, NULL, NULL), 0);
+	for (y = CH / 4; y < 3 * CH / 4; y += 4) {
+		int x;
+		for (x = 4; x + 5 < CW; x++) {
+			size_t i = (size_t)y * CW + (size_t)x;
+			int id = c.id[i], k;
+			double pl[4], pr[4], sl, sr, xb, fl, fr, d;
+			if (id < 1 || id > 4 || c.id[i + 1] != id + 1 || nb[id - 1] >= 64)
+				continue;
+			/* x is the last pixel of patch id, x + 1 the first of id + 1 */
+			for (k = 0; k < 4; k++) {
+				if (c.id[i - (size_t)k] != id || c.id[i + 1 + (size_t)k] != id + 1)
+					break;
+				pl[k] = (double)c.val[i - (size_t)k] / 4294967296.0;
+				pr[k] = (double)c.val[i + 1 + (size_t)k] / 4294967296.0;
+			}
+			if (k < 4)
+				continue;
+			/* unwrap around +-180 */
+			for (k = 1; k < 4; k++) {
+				while (pl[k] - pl[k - 1] > 180) pl[k] -= 360;
+				while (pl[k] - pl[k - 1] < -180) pl[k] += 360;
+				while (pr[k] - pr[k - 1] > 180) pr[k] -= 360;
+				while (pr[k] - pr[k - 1] < -180) pr[k] += 360;
+			}
+			sl = (pl[0] - pl[3]) / 3;
+			sr = (pr[3] - pr[0]) / 3;
+			xb = 0.5;
+			fl = pl[0] + sl * xb;
+			fr = pr[0] - sr * xb;
+			d = fr - fl;
+			while (d > 180) d -= 360;
+			while (d < -180) d += 360;
+			b = id - 1;
+			jumps[b][nb[b]] = fabs(d);
+			slopes[b][nb[b]] = fabs(sl - sr) / fmax(fabs(sl), fabs(sr));
+			ref[b][nb[b]] = fmax(fabs(sl), fabs(sr));
+			nb[b]++;
+		}
+	}
+	{
+		double j[4], sc[4], r[4];
+		for (b = 0; b < 4; b++) {
+			j[b] = pctl(jumps[b], (size_t)nb[b], 0.5);
+			sc[b] = pctl(slopes[b], (size_t)nb[b], 0.5);
+			r[b] = pctl(ref[b], (size_t)nb[b], 0.5);
+			printf("  zebra border %d|%d (%s): %d rows, phase jump median %.3f deg (slope %.3f deg/px), "
+			       "slope change %.1f %%\n", b + 1, b + 2,
+			       b == 0 ? "G2" : b == 1 ? "G1 only" : b == 2 ? "G0 kink" : "gap", nb[b], j[b], r[b],
+			       100 * sc[b]);
+			if (b < 3)    /* the gap shows background between the patches on most rows */
+				CHECK(nb[b] >= 10);
+		}
+		/* G2: continuous phase and slope */
+		CHECK_MSG(j[0] < 0.25 * r[0], "G2 jump %.3f", j[0]);
+		CHECK_MSG(sc[0] < 0.1, "G2 slope change %.3f", sc[0]);
+		/* G1: continuous phase, the slope jumps */
+		CHECK_MSG(j[1] < 0.25 * r[1], "G1 jump %.3f", j[1]);
+		CHECK_MSG(sc[1] > 0.2, "G1 slope change %.3f", sc[1]);
+		/* G0 kink: the phase jumps by many pixels' worth */
+		CHECK_MSG(j[2] > 5 * r[2] && j[2] > 5, "kink jump %.3f", j[2]);
+	}
+	cap_free(&c);
+	pl_file_scene_free(&md.fs);
+	rc_scene_free(&md.rs);
+}
+
+/* ---- pipeline properties ------------------------------------------------------------ */
+
+static int frames_equal_rows(const uint8_t *a, const uint8_t *b, int w, int y0, int y1)
+{
+	return memcmp(a + (size_t)y0 * w * 3, b + (size_t)y0 * w * 3, (size_t)(y1 - y0) * w * 3) == 0;
+}
+
+static void test_legend_and_orders(void)
+{
+	model *md = &tea[0];
+	pl_analysis an;
+	uint8_t *f0 = malloc((size_t)W * H * 3), *f1 = malloc((size_t)W * H * 3),
+	        *f2 = malloc((size_t)W * H * 3);
+	int m, y, first = H, differ = 0;
+	if (!md->ok || !f0 || !f1 || !f2)
+		return;
+	for (m = PL_ANALYSIS_GAUSS; m < PL_ANALYSIS_COUNT; m++) {
+		pl_analysis_default(&an, (pl_analysis_mode)m);
+		an.unit_log2 = md->k;
+		CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, NULL, f0, NULL), 0);
+		CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_INTERLACED, NULL, f1, NULL), 0);
+		CHECK_MSG(memcmp(f0, f1, (size_t)W * H * 3) == 0, "%s: interlaced differs",
+		          pl_analysis_name((pl_analysis_mode)m));
+		an.legend = 0;
+		CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, NULL, f2, NULL), 0);
+		/* the legend only touches the bottom rows */
+		for (y = 0; y < H; y++)
+			if (!frames_equal_rows(f0, f2, W, y, y + 1)) {
+				if (y < first)
+					first = y;
+				differ = 1;
+			}
+		CHECK_MSG(differ, "%s: no legend", pl_analysis_name((pl_analysis_mode)m));
+		CHECK_MSG(first >= H - 32, "%s: legend from row %d", pl_analysis_name((pl_analysis_mode)m), first);
+		differ = 0;
+		first = H;
+	}
+	free(f0);
+	free(f1);
+	free(f2);
+}
+
+/* Polygons keep their shading, their raw value is NONE, like the background. */
+static void test_polygons_and_background(void)
+{
+	pl_file_scene fs;
+	pl_file_msg msg;
+	const char *paths[1] = { "tests/data/cube.obj" };
+	pl_view v;
+	pl_analysis an;
+	capture c;
+	uint8_t *f0 = malloc((size_t)W * H * 3), *f1 = malloc((size_t)W * H * 3);
+	size_t i, none = 0;
+	if (!f0 || !f1 || pl_file_load(&fs, paths, 1, &msg)) {
+		CHECK(0);
+		return;
+	}
+	pl_view_fit(&v, &fs.scene, W, H);
+	pl_analysis_default(&an, PL_ANALYSIS_GAUSS);
+	an.legend = 0;
+	cap_init(&c, W, H);
+	CHECK_EQ(render(&fs.scene, &v, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c, f0, NULL), 0);
+	CHECK_EQ(render(&fs.scene, &v, &pl_method_zbuffer, NULL, PL_ORDER_RASTER, NULL, f1, NULL), 0);
+	CHECK(memcmp(f0, f1, (size_t)W * H * 3) == 0);
+	for (i = 0; i < (size_t)W * H; i++)
+		none += c.val[i] == PL_ANALYSIS_NONE;
+	CHECK_EQ(none, (size_t)W * H);
+	CHECK(c.have_value);
+	cap_free(&c);
+	/* background of the teapot: NONE; every patch pixel has a value */
+	if (tea[0].ok) {
+		size_t bg_bad = 0, fg_none = 0;
+		pl_analysis_default(&an, PL_ANALYSIS_MEAN);
+		an.unit_log2 = tea[0].k;
+		cap_init(&c, W, H);
+		CHECK_EQ(render(&tea[0].fs.scene, &tea[0].view, &pl_method_zbuffer, &an, PL_ORDER_INTERLACED, &c,
+		                NULL, NULL), 0);
+		for (i = 0; i < (size_t)W * H; i++) {
+			if (!c.id[i] && c.val[i] != PL_ANALYSIS_NONE)
+				bg_bad++;
+			if (c.id[i] && c.val[i] == PL_ANALYSIS_NONE)
+				fg_none++;
+		}
+		CHECK_EQ(bg_bad, 0);
+		CHECK_EQ(fg_none, 0);
+		for (i = 0; i < (size_t)H; i++)
+			CHECK_EQ(c.seen[i], 1);
+		cap_free(&c);
+	}
+	free(f0);
+	free(f1);
+	pl_file_scene_free(&fs);
+}
+
+static void test_arguments(void)
+{
+	model *md = &tea[0];
+	pl_analysis an;
+	pl_render_opts o;
+	pl_mem mem;
+	pl_port port;
+	pl_arena arena;
+	uint8_t fb[64 * 48 * 3];
+	size_t bytes;
+	void *buf;
+	pl_view v;
+	if (!md->ok)
+		return;
+	v = md->view;
+	v.width = 64;
+	v.height = 48;
+	CHECK_EQ(pl_analysis_find("gauss"), PL_ANALYSIS_GAUSS);
+	CHECK_EQ(pl_analysis_find("nope"), -1);
+	CHECK(strcmp(pl_analysis_name(PL_ANALYSIS_CONTINUITY), "continuity") == 0);
+	CHECK(pl_analysis_name(PL_ANALYSIS_COUNT) == NULL);
+	pl_mem_init(&mem, fb, 64 * 3, 64, 48, PL_FMT_RGB888, PL_ORDER_RASTER, &port);
+	pl_render_opts_default(&o);
+	o.method = &pl_method_zbuffer;
+	o.analysis = &an;
+	pl_analysis_default(&an, (pl_analysis_mode)99);
+	CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), PL_ERR_ARG);
+	pl_analysis_default(&an, PL_ANALYSIS_DRAFT);
+	an.draft_deg = 90 * PL_Q16_ONE;
+	CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), PL_ERR_ARG);
+	pl_analysis_default(&an, PL_ANALYSIS_GAUSS);
+	an.pct = 41;
+	CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), PL_ERR_ARG);
+	/* the arena figure is enough, a byte less of the analysis' own is not */
+	for (an.mode = PL_ANALYSIS_GAUSS; an.mode < PL_ANALYSIS_COUNT; an.mode++) {
+		an.pct = 0;
+		CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), 0);
+		buf = malloc(bytes);
+		pl_arena_init(&arena, buf, bytes);
+		CHECK_EQ(pl_render(&md->fs.scene, &v, &o, &port, &arena, NULL), 0);
+		pl_arena_init(&arena, buf, 256);
+		CHECK_EQ(pl_render(&md->fs.scene, &v, &o, &port, &arena, NULL), PL_ERR_NOMEM);
+		free(buf);
+	}
+	/* OFF: no values, the plain picture */
+	pl_analysis_default(&an, PL_ANALYSIS_OFF);
+	CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), 0);
+}
+
+/* plrender --analysis-out: a PFM with the aux values, NaN on the background. */
+static void test_cli_pfm(void)
+{
+	const char *dir = getenv("PL_BIN");
+	char cmd[1024], exe[512];
+	FILE *f;
+	char magic[3] = { 0 };
+	int w = 0, h = 0, nan_bg = 1, match = 1;
+	double scale = 0;
+	float *v;
+	capture c;
+	pl_analysis an;
+	size_t i;
+	snprintf(exe, sizeof exe, "%s/plrender", dir ? dir : "build/bin");
+	if (access(exe, X_OK) != 0 || !tea[0].ok) {
+		printf("  (plrender not found at %s: PFM test skipped)\n", exe);
+		return;
+	}
+	snprintf(cmd, sizeof cmd, "%s tests/data/teapot.bpt --size %dx%d --eye 0,-8,4 --at 0,0,1.2 "
+	         "--up 0,0,1 --fov 35 --algo zbuffer --analysis kmax --analysis-out /tmp/pl_ana_%d.pfm "
+	         "--no-progress", exe, W, H, (int)getpid());
+	CHECK_EQ(system(cmd), 0);
+	snprintf(cmd, sizeof cmd, "/tmp/pl_ana_%d.pfm", (int)getpid());
+	f = fopen(cmd, "rb");
+	CHECK(f != NULL);
+	if (!f)
+		return;
+	CHECK(fscanf(f, "%2s %d %d %lf", magic, &w, &h, &scale) == 4);
+	fgetc(f);
+	CHECK(strcmp(magic, "Pf") == 0);
+	CHECK_EQ(w, W);
+	CHECK_EQ(h, H);
+	CHECK(scale == -1.0);
+	v = malloc((size_t)W * H * sizeof *v);
+	CHECK(fread(v, sizeof *v, (size_t)W * H, f) == (size_t)W * H);
+	fclose(f);
+	remove(cmd);
+	/* the same frame through the library; PFM rows run bottom-up */
+	pl_analysis_default(&an, PL_ANALYSIS_KMAX);
+	an.unit_log2 = tea[0].k;
+	cap_init(&c, W, H);
+	render(&tea[0].fs.scene, &tea[0].view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c, NULL, NULL);
+	for (i = 0; i < (size_t)W * H; i++) {
+		size_t y = i / W, x = i % W;
+		float p = v[(H - 1 - y) * W + x];
+		if (c.val[i] == PL_ANALYSIS_NONE) {
+			if (!isnan(p))
+				nan_bg = 0;
+		} else if (fabs(p - (double)c.val[i] / 4294967296.0) > 1e-6 * fabs(p) + 1e-9) {
+			match = 0;
+		}
+	}
+	CHECK(nan_bg);
+	CHECK(match);
+	free(v);
+	cap_free(&c);
+}
+
 int main(void)
 {
 	int i;
 	if (access("tests/data/teapot.bpt", R_OK) != 0 && chdir("..") != 0)
 		return 1;
 	setup_models();
+	RUN(test_continuity_classes);
+	RUN(test_zebra_borders);
+	RUN(test_legend_and_orders);
+	RUN(test_polygons_and_background);
+	RUN(test_arguments);
+	RUN(test_cli_pfm);
 	RUN(test_accuracy_own_st);
 	RUN(test_draft_isophote);
 	RUN(test_accuracy_raycast);

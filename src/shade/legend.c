@@ -362,10 +362,15 @@ void pl_ana_legend_setup(pl_frame *fr, pl_ana *a)
 				x += 9 * sc + text_w(a, t) + 8 * sc;
 			}
 		}
-		a->px1 = x - 4 * sc > W - 2 * sc ? W - 2 * sc : x - 4 * sc;
+		a->px1 = x - 4 * sc;
 		if (a->nlab == 0)
 			a->px1 = a->title_x + text_w(a, a->title) + 2 * sc;
 	}
+	/* never beyond the image (text and swatches are clipped to the panel) */
+	if (a->px1 > W - sc)
+		a->px1 = W - sc;
+	if (a->px1 <= a->px0)
+		a->legend = 0;
 }
 
 /* ---- drawing ------------------------------------------------------------------------ */
