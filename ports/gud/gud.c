@@ -105,20 +105,22 @@ static void wr32(uint8_t *p, uint32_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v
 static void wr16(uint8_t *p, uint32_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
 
 /* A libusb error as a pl_err, with msg "what: reason". An I/O error is often the
-** first sign of an unplug: a GET_STATUS tells the two apart. */
+** first sign of an unplug: a device that then cannot even answer GET_STATUS is
+** taken as gone (or dead, which is the same for the caller: close and reopen). */
 static int usb_fail(pl_gud *g, int r, const char *what)
 {
 	if (r == LIBUSB_ERROR_IO && g->dev_ && !g->gone) {
 		uint8_t b;
-		if (libusb_control_transfer(g->dev_, LIBUSB_ENDPOINT_IN | LIBUSB_REQUEST_TYPE_VENDOR |
-		                            LIBUSB_RECIPIENT_INTERFACE, REQ_GET_STATUS, 0, (uint16_t)g->iface_,
-		                            &b, 1, 200) == LIBUSB_ERROR_NO_DEVICE)
+		int s = libusb_control_transfer(g->dev_, LIBUSB_ENDPOINT_IN | LIBUSB_REQUEST_TYPE_VENDOR |
+		                                LIBUSB_RECIPIENT_INTERFACE, REQ_GET_STATUS, 0, (uint16_t)g->iface_,
+		                                &b, 1, 200);
+		if (s == LIBUSB_ERROR_NO_DEVICE || s == LIBUSB_ERROR_IO || s == LIBUSB_ERROR_TIMEOUT)
 			r = LIBUSB_ERROR_NO_DEVICE;
 	}
 	switch (r) {
 	case LIBUSB_ERROR_NO_DEVICE:
 		g->gone = 1;
-		return fail(g, PL_ERR_DEVICE, "gud: %s: the device went away (unplugged?)", what);
+		return fail(g, PL_ERR_DEVICE, "gud: %s: the device went away (unplugged?) or stopped answering", what);
 	case LIBUSB_ERROR_TIMEOUT:
 		return fail(g, PL_ERR_TIMEOUT, "gud: %s: no answer within %d ms", what, (int)g->timeout_ms_);
 	case LIBUSB_ERROR_ACCESS:
