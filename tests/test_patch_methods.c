@@ -432,6 +432,89 @@ static void test_pixel_teapot(void)
 	CHECK_MSG(f.cover_pct >= 99.8, "pixel: coverage matches on %.3f %%", f.cover_pct);
 }
 
+/* hybrid: the issue's targets, and the criterion's promise: the blended normals
+** differ from the exact method's (pixel) by less than the tolerance */
+static void hybrid_vs_pixel(refscene *r, double tol, unsigned order, int check_targets)
+{
+	ropts o;
+	figures f, fp;
+	pl_stats st;
+	capture ch, cp;
+	char label[64];
+	memset(&o, 0, sizeof o);
+	o.algo = "pixel";
+	if (measure(r, &o, "pixel", &fp, &st, &cp))
+		return;
+	o.algo = "hybrid";
+	o.tol = tol;
+	o.order = order;
+	snprintf(label, sizeof label, "hybrid_tol%g_o%u", tol, order);
+	if (measure(r, &o, label, &f, &st, &ch) == 0) {
+		long i, n = (long)r->view.width * r->view.height, cmp = 0, over = 0;
+		double emax = 0, esum = 0;
+		for (i = 0; i < n; i++) {
+			double a[3], b[3], e;
+			int k;
+			if (!ch.id[i] || ch.id[i] != cp.id[i])
+				continue;
+			for (k = 0; k < 3; k++) {
+				a[k] = ch.nrm[3 * i + k] / 32768.0;
+				b[k] = cp.nrm[3 * i + k] / 32768.0;
+			}
+			e = rc_angle_deg(a, b);
+			/* the same surface point (not the other sheet of a fold) */
+			if (e > 60)
+				continue;
+			cmp++;
+			esum += e;
+			if (e > emax)
+				emax = e;
+			if (e > tol + 0.01) {
+				if (over < 6)
+					printf("    over: (%ld,%ld) id %u err %.3f deg\n", i % r->view.width, i / r->view.width, ch.id[i], e);
+				over++;
+			}
+		}
+		printf("  %-22s blending error vs pixel: mean %.4f max %.4f deg over %ld px, %ld above tol\n",
+		       label, cmp ? esum / cmp : 0, emax, cmp, over);
+		/* the tolerance plus the Q1.15 rounding of the two normals (0.004 deg) */
+		CHECK_MSG(emax <= tol + 0.01, "%s: blending error %.4f deg > tol %.3f", label, emax, tol);
+		if (check_targets) {
+			CHECK_MSG(f.agree_pct >= 99.9, "%s: visible patch agrees on %.3f %%", label, f.agree_pct);
+			CHECK_MSG(f.n_mean <= 0.1, "%s: mean normal error %.4f deg", label, f.n_mean);
+			CHECK_MSG(f.n_p99 <= 0.5, "%s: p99 normal error %.4f deg", label, f.n_p99);
+			CHECK_MSG(f.cover_pct >= 99.8, "%s: coverage matches on %.3f %%", label, f.cover_pct);
+		}
+		cap_free(&ch);
+	}
+	cap_free(&cp);
+}
+
+static void test_hybrid_teapot(void)
+{
+	hybrid_vs_pixel(&teapot, 0.1, 0, 1);
+	hybrid_vs_pixel(&teapot, 0.1, 3, 1);
+	hybrid_vs_pixel(&teapot, 1.0, 0, 0);
+}
+
+static void test_blend_teapot(void)
+{
+	ropts o;
+	figures f;
+	pl_stats st;
+	unsigned k;
+	static const unsigned orders[3] = { 1, 3, 5 };
+	memset(&o, 0, sizeof o);
+	o.algo = "blend";
+	for (k = 0; k < 3; k++) {
+		char label[32];
+		o.order = orders[k];
+		snprintf(label, sizeof label, "blend_o%u", orders[k]);
+		measure(&teapot, &o, label, &f, &st, NULL);
+		CHECK(f.agree_pct > 99);
+	}
+}
+
 int main(void)
 {
 	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
@@ -440,6 +523,8 @@ int main(void)
 	printf("  reference teapot 320x240: %ld surface px, %.2f s\n", teapot.img.hits,
 	       (double)(clock() - t0) / CLOCKS_PER_SEC);
 	RUN(test_pixel_teapot);
+	RUN(test_hybrid_teapot);
+	RUN(test_blend_teapot);
 	ref_free(&teapot);
 	(void)SMALL;
 	return pl_test_report();

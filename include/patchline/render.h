@@ -44,7 +44,9 @@ extern const pl_method pl_method_catmull_newell; /* Catmull's modified Newell: p
 
 /* The parametric-surface scan-line methods (Coviak 1981, ch. 5 and 6), streaming:
 ** patches drawn directly, polygons of mixed scenes in the same line depth buffer. */
+extern const pl_method pl_method_hybrid;    /* 6.3: subspans by the error criterion (--tol DEG) */
 extern const pl_method pl_method_pixel;     /* 6.1: Newton to every pixel, exact normals */
+extern const pl_method pl_method_blend;     /* 6.2: Nth-order blending across spans (--blend-order) */
 extern const pl_method pl_method_raytrace;  /* Whitted ray tracing (3.2.1): --depth N, shadow rays */
 
 /* Shadow methods (Coviak 1981, 3.2.2 and 5.1), const objects like the methods:

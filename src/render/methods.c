@@ -3,12 +3,14 @@
 #include "../core.h"
 
 static const pl_method *const methods[] = {
+	&pl_method_hybrid,
 	&pl_method_watkins,
 	&pl_method_zbuffer,
 	&pl_method_warnock,
 	&pl_method_nns,
 	&pl_method_catmull,
 	&pl_method_pixel,
+	&pl_method_blend,
 	&pl_method_catmull_newell,
 	&pl_method_raytrace,        /* last: ray tracing is never a default choice */
 };

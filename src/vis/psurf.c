@@ -57,7 +57,7 @@ size_t ps_arena_bytes(const pl_frame *fr)
 {
 	const pl_scene *s = fr->scene;
 	size_t n = pl_yscan_bytes(fr, pl_scene_prims(s)) + ((size_t)s->nobj + 1) * sizeof(uint32_t);
-	size_t sc = ps_scratch_bytes(), ch = chunk_bytes();
+	size_t sc = ps_scratch_bytes(), ch = chunk_bytes() + PS_XSCRATCH;
 	size_t per = sizeof(ps_piece) + sizeof(ps_sil) + PS_MAX_SAMP * sizeof(ps_samp) + 64;
 	n += (sc > ch ? sc : ch) + 4 * PL_ARENA_ALIGN;
 	if (has_transparent(s))
@@ -259,8 +259,8 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	if ((err = pl_yscan_init(&ps.ys, fr, n, prim_rows, &ps)))
 		return err;
 	sb = ps_scratch_bytes();
-	if (sb < chunk_bytes())
-		sb = chunk_bytes();
+	if (sb < chunk_bytes() + PS_XSCRATCH)
+		sb = chunk_bytes() + PS_XSCRATCH;
 	sc = pl_arena_alloc(fr->arena, sb);
 	if (!sc)
 		return PL_ERR_NOMEM;
@@ -270,6 +270,8 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	ps.cz = (pl_depth *)(void *)sc;
 	ps.cnrm = (pl_q30 *)(void *)(sc + PS_CHUNK * sizeof(pl_depth));
 	ps.cst = ps.cnrm + 3 * PS_CHUNK;
+	ps.xscr = sc + chunk_bytes();
+	ps.xscr_bytes = sb - chunk_bytes();
 	if (has_transparent(s)) {
 		ps.tsp = pl_arena_array(fr->arena, PS_MAX_TSPANS, sizeof(ps_tspan));
 		if (!ps.tsp)

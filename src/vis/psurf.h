@@ -59,6 +59,7 @@
 #define PS_MAX_PIECES 64      /* pieces of one patch (4^PS_MAX_SPLIT) */
 #define PS_CHUNK 64           /* fragments per pl_line_put */
 #define PS_MAX_ENDS 48        /* span ends of one piece on one row */
+#define PS_XSCRATCH 2304      /* scratch bytes the X scans may use beside the chunk */
 
 /* Boundary coordinate of the unit square, counter-clockwise: edge e (0: t = 0,
 ** s rising; 1: s = 1, t rising; 2: t = 1, s falling; 3: s = 0, t falling) times
@@ -197,6 +198,8 @@ struct psurf {
 	/* preprocessor scratch (from the arena, before the pool) */
 	void *scratch;
 	size_t scratch_bytes;
+	void *xscr;                      /* the part of it X scans may use */
+	size_t xscr_bytes;
 	/* statistics (debug, tests) */
 	uint32_t n_pair_bad, n_newton_fail, n_loops;
 	void *mctx;                      /* the method's own state */
@@ -244,6 +247,13 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 ** level curve. Returns 0 or -1. */
 int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int64_t xf,
                  int64_t x, int side, unsigned order, ps_pt *p);
+
+/* Walks p (solved at p->x) to the pixel centre xc: first-order predictions of at
+** most 16 pixels (halved on failure) and Newton. Returns 0 or -1. */
+int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order);
+/* The pixel-by-pixel X scan of a span (6.1): every pixel solved by Newton and
+** shaded from its exact normal. */
+void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp);
 
 /* Derivatives along the row at a solved point (order >= 2 evaluation): ds/dx,
 ** dt/dx (Q2.30 per pixel, saturated) and, with second = 1, d2s/dx2, d2t/dx2. */

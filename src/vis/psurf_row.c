@@ -297,14 +297,14 @@ static inline pl_q30 clamp01(int64_t v)
 int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
              int iters, ps_pt *p)
 {
-	int it;
+	int it, last = 0;
 	pl_q30 pu = p->u, pv = p->v;
 	p->order = order;
 	p->x = x;
 	for (it = 0; it < iters; it++) {
 		resid r;
 		int32_t du, dv;
-		int ok;
+		int ok, near;
 		pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
 		if (side && it > 0 && ps_sign_s(&p->f) == -side) {
 			/* crossed the fold: back half way */
@@ -313,13 +313,18 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 			continue;
 		}
 		residuals(pc, &p->f, x, ps->yc, &r);
-		ok = ps_small(pc, r.h, r.w, 10) && ps_small(pc, r.g, r.w, 10);
+		/* converged: within 2^-14 pixels (the evaluation is then that of the
+		** result, to the precision of the normal) */
+		ok = ps_small(pc, r.h, r.w, 14) && ps_small(pc, r.g, r.w, 14);
+		near = !ok && ps_small(pc, r.h, r.w, 10) && ps_small(pc, r.g, r.w, 10);
+		if (near && last)
+			return 0;        /* the evaluation's noise allows no better */
 #ifdef PS_DEBUG
 		if (pc->id == 6 && ps->y == 80 && x < 87 * 65536 && x > 85 * 65536)
 			DBG("  solve it %d uv %lld %lld h %lld g %lld w %lld sign %d side %d\n", it, (long long)p->u * 10000 / PL_Q30_ONE, (long long)p->v * 10000 / PL_Q30_ONE, (long long)r.h, (long long)r.g, (long long)r.w, ps_sign_s(&p->f), side);
 #endif
 		if (newton_step(&r, &du, &dv))
-			return ok ? 0 : -1;
+			return ok || near ? 0 : -1;
 		/* trust region: a quarter of the parameter range */
 		if (du > PL_Q30_ONE / 4) du = PL_Q30_ONE / 4;
 		if (du < -PL_Q30_ONE / 4) du = -PL_Q30_ONE / 4;
@@ -331,6 +336,8 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 		p->v = clamp01((int64_t)p->v + dv);
 		if (ok)
 			return 0;
+		/* within 2^-10 pixels: one more step, and its evaluation is the result */
+		last = near;
 	}
 	return -1;
 }
@@ -877,5 +884,137 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			sp.side = side;
 			ps->xm->span(ps, pc, &sp);
 		}
+	}
+}
+
+/* ---- the pixel-by-pixel X scan (6.1), shared with the other methods' short spans ---- */
+
+/* Solves pixel px (image x of its centre xc) from p (solved at p->x): direct
+** Newton from the first-order prediction, falling back to halving the distance
+** when Newton does not converge (a start far away, e.g. a span clipped by the
+** image border). */
+int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order)
+{
+	int64_t maxstep = 16 * PL_Q16_ONE;
+	int guard;
+	for (guard = 0; guard < 200; guard++) {
+		int64_t d1[2], d2[2], dx = xc - p->x, tx = xc, du, dv;
+		ps_pt q;
+		if (dx > maxstep)
+			tx = p->x + maxstep;
+		else if (dx < -maxstep)
+			tx = p->x - maxstep;
+		ps_row_derivs(ps, pc, p, 0, d1, d2);
+		/* first-order prediction, d1 clamped to 256 per pixel */
+		du = d1[0] > ((int64_t)1 << 38) ? (int64_t)1 << 38 : d1[0] < -((int64_t)1 << 38) ? -((int64_t)1 << 38) : d1[0];
+		dv = d1[1] > ((int64_t)1 << 38) ? (int64_t)1 << 38 : d1[1] < -((int64_t)1 << 38) ? -((int64_t)1 << 38) : d1[1];
+		q = *p;
+		du = (int64_t)p->u + pl_fsar(du * (tx - p->x), 16);
+		dv = (int64_t)p->v + pl_fsar(dv * (tx - p->x), 16);
+		q.u = (pl_q30)(du < 0 ? 0 : du > PL_Q30_ONE ? PL_Q30_ONE : du);
+		q.v = (pl_q30)(dv < 0 ? 0 : dv > PL_Q30_ONE ? PL_Q30_ONE : dv);
+		if (ps_solve(ps, pc, tx, tx == xc ? order : 1, side, 8, &q) == 0) {
+			*p = q;
+			if (tx == xc)
+				return 0;
+			if (maxstep < 64 * PL_Q16_ONE)
+				maxstep *= 2;
+			continue;
+		}
+		if (maxstep <= PL_Q16_ONE / 4)
+			return -1;
+		maxstep /= 2;
+	}
+	return -1;
+}
+
+void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
+{
+	int32_t p0 = pl_px_ceil(sp->xl), p1 = pl_px_ceil(sp->xr) - 1, x, step, xs, xe;
+	int ltr, kind, fkind;
+	ps_pt p;
+	int64_t xend, xfar;
+	pl_q30 ufar, vfar;
+	if (p0 < 0)
+		p0 = 0;
+	if (p1 > ps->fr->width - 1)
+		p1 = ps->fr->width - 1;
+	if (p0 > p1)
+		return;
+	/* start at an edge end (regular), walk towards the other end */
+	ltr = sp->kl == PS_END_EDGE || sp->kr != PS_END_EDGE;
+	step = ltr ? 1 : -1;
+	xs = ltr ? p0 : p1;
+	xe = ltr ? p1 : p0;
+	kind = ltr ? sp->kl : sp->kr;
+	fkind = ltr ? sp->kr : sp->kl;
+	xend = ltr ? sp->xl : sp->xr;
+	xfar = ltr ? sp->xr : sp->xl;
+	ufar = ltr ? sp->ur : sp->ul;
+	vfar = ltr ? sp->vr : sp->vl;
+	p.u = ltr ? sp->ul : sp->ur;
+	p.v = ltr ? sp->vl : sp->vr;
+	p.x = xend;
+	{
+		int64_t xc = (int64_t)xs * PL_Q16_ONE + PL_Q16_ONE / 2;
+		int err;
+		if (kind == PS_END_FOLD && ps_abs64(xc - xend) < 4 * PL_Q16_ONE)
+			err = ps_from_fold(ps, pc, p.u, p.v, xend, xc, sp->side, 1, &p);
+		else {
+			pl_fpatch_eval(&pc->fp, p.u, p.v, 1, &p.f);
+			p.order = 1;
+			err = ps_walk_to(ps, pc, &p, xc, sp->side, 1);
+		}
+		if (err) {
+			ps->n_newton_fail++;
+			return;
+		}
+	}
+	for (x = xs;; x += step) {
+		pl_q30 n[3];
+		int64_t xc = (int64_t)x * PL_Q16_ONE + PL_Q16_ONE / 2;
+		if (x != xs) {
+			/* the last pixels before a fold: from the fold (x ~ sqrt there) */
+			int err = -1;
+			if (fkind == PS_END_FOLD && ps_abs64(xc - xfar) < 2 * PL_Q16_ONE) {
+				ps_pt q = p;
+				err = ps_from_fold(ps, pc, ufar, vfar, xfar, xc, sp->side, 1, &q);
+				if (!err)
+					p = q;
+			}
+			if (err && ps_walk_to(ps, pc, &p, xc, sp->side, 1)) {
+				ps->n_newton_fail++;
+				break;
+			}
+		}
+		ps_normal(ps, pc, &p.f, n);
+#ifdef PS_DEBUG
+		{
+			/* against the foundation's exact normal at the same (s, t) */
+			const pl_patch *pp = NULL;
+			uint32_t k, id = pc->id;
+			for (k = 0; k < ps->fr->scene->nobj; k++) {
+				const pl_object *o = &ps->fr->scene->obj[k];
+				if (o->patches && id > o->id_base && id <= o->id_base + o->patches->n)
+					pp = &o->patches->patch[id - o->id_base - 1];
+			}
+			if (pp) {
+				pl_q30 s1, t1;
+				pl_nvec3 nn;
+				ps_patch_st(pc, p.u, p.v, &s1, &t1);
+				if (pl_patch_normal(pp, s1, t1, &nn) == 0) {
+					int64_t d;
+					nn = pl_camera_dir_to_eye(&ps->fr->cam, nn);
+					d = ((int64_t)nn.x * n[0] + (int64_t)nn.y * n[1] + (int64_t)nn.z * n[2]) >> 30;
+					if (d < 0) d = -d;
+					if (d < PL_Q30_ONE - (PL_Q30_ONE >> 22))
+						DBG("normal mismatch id %u row %d x %d cos %lld (1-cos %lld ppm) kw %d\n", pc->id, ps->y, x, (long long)d, (long long)((PL_Q30_ONE - d) * 1000000 / PL_Q30_ONE), pc->kw);
+				}
+			}
+		}
+#endif
+		ps_frag(ps, pc, x, ps_depth(ps, pc, &p.f), n, p.u, p.v);
+		if (x == xe)
+			break;
 	}
 }
