@@ -238,6 +238,13 @@ static unsigned fit_shift(const int64_t *v, int n, int64_t lim)
 		if (a > m)
 			m = a;
 	}
+	/* m >> (s0 - 1) still has more bits than lim when s0 = bits(m) - bits(lim)
+	** > 0, so the answer is s0 or s0 + 1 */
+	if (m > (uint64_t)lim) {
+		unsigned bm = 64u - (unsigned)__builtin_clzll(m);
+		unsigned bl = lim > 0 ? 64u - (unsigned)__builtin_clzll((uint64_t)lim) : 0u;
+		s = bm > bl ? bm - bl : 0u;
+	}
 	while ((m >> s) > (uint64_t)lim)
 		s++;
 	return s;
@@ -432,8 +439,10 @@ static int edge_activate(wk *w, uint32_t eh)
 	return 0;
 }
 
-/* Creates the edge a-b (any order) with up to two face slots. */
-static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t s1)
+/* Creates the edge a-b (any order) with up to two face slots; *out (if not NULL)
+** gets its handle, or 0 when no row crosses it. */
+static int add_edge_h(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t s1,
+                      uint32_t *out)
 {
 	const wvert *t = a, *u = b;
 	int32_t r0, r1;
@@ -456,6 +465,8 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 		return 0;
 	if (!(eh = pl_pool_alloc(&w->pool, sizeof(wedge))))
 		return PL_ERR_NOMEM;
+	if (out)
+		*out = eh;
 	e = EDGE(w, eh);
 	dy = (int64_t)u->y - t->y;
 	dxt = (int64_t)u->x - t->x;
@@ -479,6 +490,11 @@ static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t
 	if (r0 <= w->row)
 		return edge_activate(w, eh);
 	return pend_push(w, eh);
+}
+
+static int add_edge(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32_t s1)
+{
+	return add_edge_h(w, a, b, s0, s1, NULL);
 }
 
 /* Slot of face fh for edge a-b when the face's third vertex is c: FACE_OUT when
@@ -695,6 +711,79 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 	}
 	/* faces no edge refers to (all their edges horizontal or past) */
 	for (i = 1; i + 1 < m; i++)
+		if (fh[i] && frefs(FACE(w, fh[i])) == 0)
+			pl_pool_free(&w->pool, fh[i], sizeof(wface));
+	return 0;
+}
+
+/* A cell's quad v[0..3] (a, b, c, d) as add_fan() makes it, with its four
+** boundary edges shared with the neighbouring cells of the patch: seg[k] is the
+** waiting-edge slot of segment v[k]-v[k+1]. The first cell of a segment creates
+** the edge and leaves its handle there; the second adds its face to that record
+** (both would compute the same x from the same vertices) and clears the slot.
+** The edge is still alive then: a cell enters at or before the first row of
+** each of its segments, and an edge lives until past its last row. */
+static int add_cell(wk *w, const wvert *v, const finfo *fi, uint16_t *const seg[4])
+{
+	uint32_t fh[3];
+	int i, err, na = nattr_of(attr_kind(fi->mode, 1));
+	for (i = 1; i <= 2; i++) {
+		wface *f;
+		uint32_t h = pl_pool_alloc(&w->pool, sizeof(wface));
+		fh[i] = 0;
+		if (!h)
+			return PL_ERR_NOMEM;
+		f = FACE(w, h);
+		if (face_planes(f, &v[0], &v[i], &v[i + 1], fi->mode == PL_SHADE_FLAT ? 0 : na, w->naa)) {
+			pl_pool_free(&w->pool, h, sizeof(wface));
+			continue;
+		}
+		f->id = fi->id;
+		f->rc = 4u << 3;
+		if (fi->mode == PL_SHADE_FLAT) {
+			pl_c15 c[3];
+			patch_flat_colour(w, fi, &v[0], &v[i], &v[i + 1], c);
+			face_const(f, c);
+		}
+		fh[i] = h;
+	}
+	for (i = 0; i < 4; i++) {
+		int t = i < 2 ? 1 : 2;
+		const wvert *a = &v[i], *b = &v[(i + 1) & 3];
+		const wvert *c = i == 0 ? &v[2] : i == 3 ? &v[2] : &v[0];
+		uint32_t s = face_slot(fh[t], a, b, c), eh = 0;
+		if (!s)
+			continue;
+		if (*seg[i]) {
+			/* the record's last row is the segment's; it is freed only once the
+			** scan is past it, so it is alive (the handle not reused) while the
+			** current row is not past it (fields skip rows: it may be) */
+			int32_t r1 = sub_first(w, a->y > b->y ? a->y : b->y) - 1;
+			wedge *e = EDGE(w, *seg[i]);
+			if (r1 > w->vrows - 1)
+				r1 = w->vrows - 1;
+			if (r1 < w->row) {
+				*seg[i] = 0;
+				continue;            /* no row left for it: no edge either */
+			}
+			if (e->f[1] == 0) {
+				e->f[1] = (uint16_t)s;
+				frefs_add(FACE(w, FACE_H(s)), 1);
+				*seg[i] = 0;
+				continue;
+			}
+		}
+		if ((err = add_edge_h(w, a, b, s, 0, &eh)))
+			return err;
+		*seg[i] = (uint16_t)eh;
+	}
+	{
+		uint32_t s0 = face_slot(fh[1], &v[0], &v[2], &v[1]);
+		uint32_t s1 = face_slot(fh[2], &v[0], &v[2], &v[3]);
+		if ((s0 || s1) && (err = add_edge(w, &v[0], &v[2], s0 ? s0 : s1, s0 ? s1 : 0)))
+			return err;
+	}
+	for (i = 1; i <= 2; i++)
 		if (fh[i] && frefs(FACE(w, fh[i])) == 0)
 			pl_pool_free(&w->pool, fh[i], sizeof(wface));
 	return 0;
@@ -1148,9 +1237,20 @@ static size_t patch_bytes(uint32_t n, uint32_t ncell, int compact)
 	       (size_t)ncell * (compact ? 2 : sizeof(wcell));
 }
 
+/* A line of projected points is followed by the handles of the edges that wait
+** for the second cell of their segment: along[n] (point p to p + 1 on this line,
+** shared by the cells on both sides of the line) and across[n + 1] (point p of
+** this line to point p of the next, shared by the cells of the strip on both
+** sides of p). */
 static size_t line_bytes(uint32_t n, int clip)
 {
-	return ((size_t)n + 1) * (clip ? sizeof(cvert) : sizeof(lvert));
+	return clip ? ((size_t)n + 1) * sizeof(cvert)
+	            : ((size_t)n + 1) * sizeof(lvert) + (2 * (size_t)n + 1) * sizeof(uint16_t);
+}
+
+static inline uint16_t *line_along(void *line, uint32_t n)
+{
+	return (uint16_t *)(void *)((lvert *)line + n + 1);
 }
 
 /* Sets up patch q of object o when the scan reaches its hull: first rows of its
@@ -1348,6 +1448,9 @@ static int patch_line(wk *w, wpatch *ps, uint32_t l, void **out)
 			return r;
 		if (r > 0)
 			return PL_ERR_RANGE;   /* hull said projectable; rounding said not */
+		if (!ps->clip)
+			memset(line_along(pl_pool_ptr(&w->pool, h), w->n), 0,
+			       (2 * (size_t)w->n + 1) * sizeof(uint16_t));
 	}
 	*out = pl_pool_ptr(&w->pool, lines[l]);
 	return 0;
@@ -1406,7 +1509,20 @@ static int enter_cell(wk *w, wpatch *ps, uint32_t c)
 				q[k].z = l[k]->z;
 				unpack_attrs(kind, l[k]->pk, q[k].a);
 			}
-			err = add_fan(w, q, 4, &fi);
+			if (w->warnock) {
+				err = add_fan(w, q, 4, &fi);
+			} else {
+				/* segments a-b, b-c, c-d, d-a (see line_bytes) */
+				uint16_t *ga = line_along(L0, n), *gb = line_along(L1, n), *seg[4];
+				if (ps->dir) {
+					seg[0] = &ga[pa]; seg[1] = &ga[n + pa + 1];
+					seg[2] = &gb[pa]; seg[3] = &ga[n + pa];
+				} else {
+					seg[0] = &ga[n + pa]; seg[1] = &gb[pa];
+					seg[2] = &ga[n + pa + 1]; seg[3] = &ga[pa];
+				}
+				err = add_cell(w, q, &fi, seg);
+			}
 		}
 	}
 	if (err)
