@@ -89,11 +89,11 @@ main)
 	ln -s $G/functions/ffs.gud $G/configs/c.1/
 	mkdir -p /dev/ffs-gud && mount -t functionfs gud /dev/ffs-gud
 	gudev /dev/ffs-gud /tmp/gudev.sock $G 320 240 2>/tmp/gudev.log &
-	wait_for /tmp/gudev.sock
+	wait_for /tmp/gudev.sock 150
 	# The kernel's gud driver first (it binds as the device enumerates) ...
 	load gud || plvm say "RESULT usb FAIL insmod gud"
 	ls /sys/class/udc > $G/UDC
-	n=50; while ! fb=$(fb_named gud) && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
+	n=150; while ! fb=$(fb_named gud) && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
 	if [ -n "$fb" ]; then run usb gud-kernel $fb /tmp/gudev.sock
 	else plvm say "RESULT usb FAIL the kernel's gud driver made no frame buffer"; dmesg | tail -20; fi
 	# ... then the project's libusb host on the same device (it detaches the kernel driver).

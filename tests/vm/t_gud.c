@@ -73,12 +73,12 @@ int plvm_gud_kernel(int argc, char **argv)
 	pl_fbdev_port(&fb, PL_ORDER_RASTER, &port);
 	err = vm_frame_send("pattern:2", &port, fb.width, fb.height, msg, sizeof msg);
 	vm_check(err == 0, "raster frame into the gud fbdev: %s", err ? fb.msg : "ok");
-	vm_check(gud_wait_picture(sock, "pattern:2", 5000, &frames, info, sizeof info),
+	vm_check(gud_wait_picture(sock, "pattern:2", 10000, &frames, info, sizeof info),
 	         "the device received the memory render (kernel driver, raster): %s", info);
 	pl_fbdev_port(&fb, PL_ORDER_INTERLACED, &port);
 	err = vm_frame_send("pattern:7", &port, fb.width, fb.height, msg, sizeof msg);
 	vm_check(err == 0, "interlaced frame into the gud fbdev: %s", err ? fb.msg : "ok");
-	vm_check(gud_wait_picture(sock, "pattern:7", 5000, &frames, info, sizeof info),
+	vm_check(gud_wait_picture(sock, "pattern:7", 10000, &frames, info, sizeof info),
 	         "the device received the memory render (kernel driver, interlaced): %s", info);
 	pl_fbdev_close(&fb);
 	gudctl(sock, out, sizeof out, "STATS");

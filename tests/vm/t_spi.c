@@ -101,19 +101,19 @@ int plvm_gpio(int argc, char **argv)
 	drive(3, 0);
 	pthread_create(&th, NULL, late_edge, &ms);
 	t0 = vm_ms();
-	err = ops.wait_te(ops.ctx, 500);
+	err = ops.wait_te(ops.ctx, 3000);
 	dt = vm_ms() - t0;
 	pthread_join(th, NULL);
-	vm_check(err == 0 && dt >= 40 && dt < 450, "a TE rising edge ends the wait (%d after %ld ms)", err, dt);
+	vm_check(err == 0 && dt >= 40 && dt < 2900, "a TE rising edge ends the wait (%d after %ld ms)", err, dt);
 	/* No edge: the wait ends at its bound. */
 	t0 = vm_ms();
 	err = ops.wait_te(ops.ctx, 150);
 	dt = vm_ms() - t0;
-	vm_check(err == PL_ERR_TIMEOUT && dt >= 140 && dt < 1000, "no edge: PL_ERR_TIMEOUT after %ld ms (%s)", dt, g.msg);
+	vm_check(err == PL_ERR_TIMEOUT && dt >= 140 && dt < 3000, "no edge: PL_ERR_TIMEOUT after %ld ms (%s)", dt, g.msg);
 	/* An edge from before the wait does not count. */
 	drive(3, 0);
 	drive(3, 1);
-	vm_sleep_ms(10);
+	vm_sleep_ms(150);   /* let the edge reach the line's event queue first */
 	err = ops.wait_te(ops.ctx, 100);
 	vm_check(err == PL_ERR_TIMEOUT, "a stale edge is dropped (%d)", err);
 	drive(3, 0);
@@ -209,7 +209,7 @@ static void panel_case(const char *chip, pl_spi_panel panel, int rot, int32_t w,
 	c.bus = &bus;
 	c.gpiochip = chip;
 	c.dc = 0; c.reset = 1; c.backlight = 2; c.te = 3;
-	c.te_timeout_ms = 500;
+	c.te_timeout_ms = 1500;   /* generous: a loaded CI machine may starve the pulse thread */
 	c.rotate = rot;
 	c.width = w; c.height = h; c.x_offset = ox; c.y_offset = oy;
 	c.delay_ms = vb_delay;

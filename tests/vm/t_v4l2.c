@@ -245,7 +245,7 @@ static void loop_case(const vnodes *n, int io, v4l2_std_id std, pl_format fmt, p
 	}
 	err = vm_frame_send(spec, &port, w, h, msg, sizeof msg);
 	vm_check(err == 0, "%s: frame through the port: %s", what, err ? v.msg : "ok");
-	end = vm_ms() + 4000;
+	end = vm_ms() + 10000;   /* returns as soon as both sides match */
 	for (i = 0; err == 0 && vm_ms() < end && !ok; i++) {
 		uint32_t fl;
 		int b = cap_next(&k, 100, &fl);

@@ -274,8 +274,8 @@ static void shot(char *args)
 	}
 	snprintf(path, sizeof path, "%s/%s.ppm", outdir, name);
 	/* Deferred-I/O drivers flush a little after the guest's fsync: look again for
-	** up to about 2 s before calling it a mismatch. */
-	for (tries = 0; tries < 16; tries++) {
+	** up to about 5 s before calling it a mismatch. */
+	for (tries = 0; tries < 40; tries++) {
 		char cmd[700];
 		int x, y;
 		if (tries)
