@@ -204,18 +204,36 @@ void pl_shade_fragment(const pl_frame *fr, const pl_material *m, int16_t n[3],
 pl_nvec3 pl_frame_view_dir(const pl_frame *fr, pl_q16 ix, pl_q16 iy);
 
 /* --- surface analysis (opts->analysis, src/shade/analysis.c) ---
-** pl_ana_init() (after pl_pipe_init) sets fr->ana; pl_ana_arena_bytes() is what it
-** takes. The pipeline calls pl_ana_shade() for a fragment with (s, t) instead of
-** shading it: it returns 0 for polygons (shade them as usual), else writes the
-** analysis colour, records the raw value and turns n15 / n30 (either may be NULL)
-** towards the viewer. pl_ana_line_end() draws the legend into the composed row;
-** pl_ana_values() hands out the row's raw values for aux (and starts the next). */
+** Reached only through opts->analysis->impl (pl_analysis_default() sets it), so
+** a program that never asks for analysis links none of it. init() (after
+** pl_pipe_init) sets fr->ana; arena_bytes() is what it takes. The pipeline calls
+** pl_ana_shade() for a fragment with (s, t) instead of shading it: it returns 0
+** for polygons (shade them as usual), else writes the analysis colour, records
+** the raw value and turns n15 / n30 (either may be NULL) towards the viewer.
+** pl_ana_line_end() draws the legend into the composed row; pl_ana_values()
+** hands out the row's raw values for aux (and starts the next). */
 typedef struct pl_ana pl_ana;
-size_t pl_ana_arena_bytes(const pl_frame *fr);
-int pl_ana_init(pl_frame *fr);
-int pl_ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
-                 int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3]);
-void pl_ana_line_end(pl_frame *fr);
-const int64_t *pl_ana_values(pl_frame *fr);
+struct pl_analysis_impl {
+	int (*check)(const pl_analysis *a);
+	size_t (*arena_bytes)(const pl_frame *fr);
+	int (*init)(pl_frame *fr);
+	int (*shade)(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
+	             int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3]);
+	void (*line_end)(pl_frame *fr);
+	const int64_t *(*values)(pl_frame *fr);
+};
+static inline int pl_ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x,
+                               pl_depth d, int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3])
+{
+	return fr->opts->analysis->impl->shade(fr, id, st, x, d, n15, n30, out);
+}
+static inline void pl_ana_line_end(pl_frame *fr)
+{
+	fr->opts->analysis->impl->line_end(fr);
+}
+static inline const int64_t *pl_ana_values(pl_frame *fr)
+{
+	return fr->opts->analysis->impl->values(fr);
+}
 
 #endif

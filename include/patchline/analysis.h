@@ -105,9 +105,12 @@ typedef struct pl_analysis {
 	                          this close, Q32.32 world (default: bounding radius / 64) */
 	pl_q16 line_px;        /* continuity: half width of the border lines, pixels (default 1.25) */
 	int legend;            /* 1: draw the legend (pl_analysis_default sets it) */
+	const struct pl_analysis_impl *impl; /* the implementation, set by
+	                          pl_analysis_default(): only programs that call it link
+	                          the analysis code (NULL with a mode: PL_ERR_ARG) */
 } pl_analysis;
 
-/* Defaults for mode m (every optional field 0, legend 1, unit_log2 0). */
+/* Defaults for mode m (every optional field 0, legend 1, unit_log2 0, impl set). */
 void pl_analysis_default(pl_analysis *a, pl_analysis_mode m);
 
 /* Checks the parameters; returns 0 or PL_ERR_ARG. pl_render() calls it. */

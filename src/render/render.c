@@ -158,7 +158,8 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	    o->shadow_w < 0 || o->shadow_h < 0 || o->shadow_w > PL_MAX_WIDTH ||
 	    o->shadow_h > PL_MAX_HEIGHT || o->shadow_bias < 0 || o->pcf > 15 || o->depth > 16)
 		return PL_ERR_ARG;
-	if (o->analysis && pl_analysis_check(o->analysis))
+	if (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF &&
+	    (!o->analysis->impl || o->analysis->impl->check(o->analysis)))
 		return PL_ERR_ARG;
 	return pl_scene_check(scene);
 }
@@ -188,7 +189,9 @@ int pl_render_arena_bytes(const pl_scene *scene, const pl_view *view,
 	if (err)
 		return err;
 	*bytes = pl_pipe_arena_bytes(&fr, (fr.method->flags & PL_M_RESOLVE) != 0) +
-	         fr.method->arena_bytes(&fr) + pl_ana_arena_bytes(&fr);
+	         fr.method->arena_bytes(&fr);
+	if (opts->analysis && opts->analysis->mode != PL_ANALYSIS_OFF)
+		*bytes += opts->analysis->impl->arena_bytes(&fr);
 	if (opts->shadows && !(fr.method->flags & PL_M_SHADES))
 		*bytes += opts->shadows->arena_bytes(&fr);
 	return 0;
@@ -215,8 +218,8 @@ int pl_render(const pl_scene *scene, const pl_view *view, const pl_render_opts *
 	pl_arena_reset_peak(arena);
 	arena->short_by = 0;
 	err = pl_pipe_init(&fr, (fr.method->flags & PL_M_RESOLVE) != 0);
-	if (!err)
-		err = pl_ana_init(&fr);
+	if (!err && opts->analysis && opts->analysis->mode != PL_ANALYSIS_OFF)
+		err = opts->analysis->impl->init(&fr);
 	if (!err && opts->shadows && !(fr.method->flags & PL_M_SHADES))
 		err = opts->shadows->init(&fr);
 	if (!err) {

@@ -40,11 +40,14 @@ int pl_analysis_find(const char *name)
 	return -1;
 }
 
+static const struct pl_analysis_impl impl;
+
 void pl_analysis_default(pl_analysis *a, pl_analysis_mode m)
 {
 	memset(a, 0, sizeof *a);
 	a->mode = m;
 	a->legend = 1;
+	a->impl = &impl;
 }
 
 int pl_analysis_check(const pl_analysis *a)
@@ -753,8 +756,8 @@ static int16_t q15_of(pl_q30 v)
 	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
 }
 
-int pl_ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
-                 int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3])
+static int ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
+                     int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3])
 {
 	pl_ana *a = fr->ana;
 	const pl_material *mat;
@@ -831,7 +834,7 @@ static uint32_t grid_side(const pl_scene *s)
 	return n;
 }
 
-size_t pl_ana_arena_bytes(const pl_frame *fr)
+static size_t ana_arena_bytes(const pl_frame *fr)
 {
 	const pl_analysis *p = fr->opts->analysis;
 	size_t n = sizeof(pl_ana) + 2 * ((size_t)fr->width * sizeof(int64_t) + PL_ARENA_ALIGN) +
@@ -839,7 +842,7 @@ size_t pl_ana_arena_bytes(const pl_frame *fr)
 	size_t tmp = 0;
 	if (!p || p->mode == PL_ANALYSIS_OFF)
 		return 0;
-	if (is_curvature(p->mode) && p->lo >= p->hi) {
+	if (is_curvature((int)p->mode) && p->lo >= p->hi) {
 		uint32_t g = grid_side(fr->scene);
 		tmp = (size_t)g * g * scene_patches(fr->scene) * sizeof(sample) + PL_ARENA_ALIGN;
 	}
@@ -1065,7 +1068,7 @@ static void set_inv(pl_ana *a)
 	}
 }
 
-int pl_ana_init(pl_frame *fr)
+static int ana_init(pl_frame *fr)
 {
 	const pl_analysis *p = fr->opts->analysis;
 	pl_ana *a;
@@ -1078,7 +1081,7 @@ int pl_ana_init(pl_frame *fr)
 		return PL_ERR_NOMEM;
 	memset(a, 0, sizeof *a);
 	a->p = p;
-	a->mode = p->mode;
+	a->mode = (int)p->mode;
 	a->k = p->unit_log2;
 	a->width = fr->width;
 	a->last_id = 0xffffffffu;
@@ -1138,7 +1141,7 @@ int pl_ana_init(pl_frame *fr)
 	return 0;
 }
 
-const int64_t *pl_ana_values(pl_frame *fr)
+static const int64_t *ana_values(pl_frame *fr)
 {
 	pl_ana *a = fr->ana;
 	const int64_t *v;
@@ -1153,8 +1156,17 @@ const int64_t *pl_ana_values(pl_frame *fr)
 	return v;
 }
 
-void pl_ana_line_end(pl_frame *fr)
+static void ana_line_end(pl_frame *fr)
 {
 	if (fr->ana && fr->ana->legend)
 		pl_ana_legend_row(fr, fr->ana);
 }
+
+static int ana_check(const pl_analysis *a)
+{
+	return pl_analysis_check(a);
+}
+
+static const struct pl_analysis_impl impl = {
+	ana_check, ana_arena_bytes, ana_init, ana_shade, ana_line_end, ana_values
+};
