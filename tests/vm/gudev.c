@@ -71,6 +71,9 @@ static struct {
 static int ep0 = -1, ep1 = -1;
 static const char *gadget_dir;
 
+#if defined(__GNUC__)
+static void logreq(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+#endif
 static void logreq(const char *fmt, ...)
 {
 	va_list ap;

@@ -6,6 +6,9 @@
 #include <string.h>
 #include "spimodel.h"
 
+#if defined(__GNUC__)
+static void violation(spimodel *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+#endif
 static void violation(spimodel *m, const char *fmt, ...)
 {
 	if (m->errors++ == 0) {

@@ -132,6 +132,9 @@ static int qmp_cmd(const char *cmd, double deadline)
 	return -1;
 }
 
+#if defined(__GNUC__)
+static void say(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+#endif
 static void say(const char *fmt, ...)
 {
 	char b[512];
