@@ -1264,7 +1264,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	int err, clip;
 	int32_t hy0, hy1;
 	wpatch tmp, *ps;
-	int16_t *cy0 = NULL, *cy1 = NULL;
+	int16_t *cy0 = NULL;
 	uint32_t tmp_bytes = 0;
 	memset(&tmp, 0, sizeof tmp);
 	tmp.p = p;
@@ -1276,7 +1276,8 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	if (!clip) {
 		/* first rows of the grid points, then of the cells */
 		pl_q16 *gy;
-		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + 2 * (size_t)n * n * sizeof(int16_t) +
+		size_t ncy = ((size_t)n * n + 1) & ~(size_t)1;   /* keeps the cell list aligned */
+		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + ncy * sizeof(int16_t) +
 		                (size_t)n * n * sizeof(wcell);
 		th = pl_pool_alloc(&w->pool, gbytes);
 		if (!th)
@@ -1284,7 +1285,6 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		tmp_bytes = (uint32_t)gbytes;
 		gy = pl_pool_ptr(&w->pool, th);
 		cy0 = (int16_t *)(void *)(gy + (n + 1) * (n + 1));
-		cy1 = cy0 + n * n;
 		tmp.dir = 0;
 		for (i = 0; i <= n && !tmp.clip; i++) {
 			int r = eval_line(w, &tmp, i, NULL, 1, gy + i * (n + 1));
@@ -1319,7 +1319,6 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 						continue;
 					}
 					cy0[i * n + j] = (int16_t)r0;
-					cy1[i * n + j] = (int16_t)r1;
 					nc++;
 				}
 		}
@@ -1338,7 +1337,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 			tmp.dir = 0;
 			tmp.compact = n <= 16;
 			tmp.cbase = 0;
-			nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc, tmp.compact));
+			nh = pl_pool_alloc(&w->pool, patch_bytes(n, n * n, tmp.compact));
 			if (!nh)
 				return PL_ERR_NOMEM;
 			ps = pl_pool_ptr(&w->pool, nh);
@@ -1379,7 +1378,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 				}
 			}
 			tmp.dir = life[1] < life[0] ? 1 : 0;
-			cl = (wcell *)(void *)(cy0 + 2 * n * n);   /* sorted in the scratch block */
+			cl = (wcell *)(void *)(cy0 + (((size_t)n * n + 1) & ~(size_t)1));   /* sorted in the scratch block */
 			for (i = 0; i < n * n; i++)
 				if (cy0[i] >= 0) {
 					/* insertion by first row (cells arrive nearly sorted by row) */
@@ -1395,7 +1394,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 			/* two bytes a cell when numbers and rows fit */
 			tmp.cbase = (int16_t)(nc ? cl[0].y0 : 0);
 			tmp.compact = n <= 16 && (!nc || cl[nc - 1].y0 - cl[0].y0 <= 255);
-			nh = pl_pool_alloc(&w->pool, patch_bytes(n, nc, tmp.compact));
+			nh = pl_pool_alloc(&w->pool, patch_bytes(n, n * n, tmp.compact));
 			if (!nh) {
 				pl_pool_free(&w->pool, th, tmp_bytes);
 				return PL_ERR_NOMEM;
@@ -1417,7 +1416,9 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		}
 		ps->ncell = nc;
 		ps->cur = 0;
-		ps->bytes = (uint32_t)patch_bytes(n, nc, ps->compact);
+		/* the block has room for every cell, so that patch blocks are all of one
+		** size (two with the wide cell format) and reuse each other's frees */
+		ps->bytes = (uint32_t)patch_bytes(n, n * n, ps->compact);
 		memset(patch_lines(ps), 0, 2 * ((size_t)n + 1) * sizeof(uint16_t));
 		lref = patch_lref(ps, n);
 		for (i = 0; i < nc; i++) {
