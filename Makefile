@@ -84,13 +84,14 @@ $(FILELIB): $(FILE_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && $(AR) rcs $@ $^
 
-# examples/<prog>/*.c -> build/bin/<prog>
+# examples/<prog>/*.c -> build/bin/<prog>, linked with the device ports too
+# (plrender --port); the rules are made at the end of this file, once every
+# section has added its programs to EXAMPLES and defined PORTSLIB.
 define example_rule
-$(BUILD)/bin/$(1): $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/$(1)/*.c))) $(FILELIB) $(LIB)
+$(BUILD)/bin/$(1): $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/$(1)/*.c))) $(PORTSLIB) $(FILELIB) $(LIB)
 	@mkdir -p $$(dir $$@)
-	$$(CC) $$(SAN) $$^ $$(HOST_LIBS) -o $$@
+	$$(CC) $$(SAN) $$(filter %.o,$$^) $$(filter %.a,$$^) $$(HOST_LIBS) $$(PORTS_LIBS) -o $$@
 endef
-$(foreach e,$(EXAMPLES),$(eval $(call example_rule,$(e))))
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TCOM_OBJ) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
@@ -309,3 +310,6 @@ firmware-test: firmware
 	@BUILD=$(BUILD) FW_DIR=$(FW_DIR) FW_PATTERN=$(FW_PATTERN) FW_TIMEOUT=$(FW_TIMEOUT) FW_METHODS="$(FW_METHODS)" \
 	  CROSS_M3="$(CROSS_M3)" CROSS_M4="$(CROSS_ARM)" CROSS_RV="$(CROSS_FWRV)" \
 	  CPPFLAGS="$(CPPFLAGS)" sh tests/firmware/run.sh
+
+# ---- example programs (after every section has named its own) ----------------
+$(foreach e,$(EXAMPLES),$(eval $(call example_rule,$(e))))

@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include "plrender.h"
 #include "patchline/mem.h"
+#include "open.h"
 
 /* ---- the scene ---- */
 
@@ -183,13 +184,11 @@ static void render_error(const plr_opts *o, int err, const pl_stats *st)
 		plr_error("render: %s", pl_err_str(err));
 }
 
-/* Renders o->repeat frames into frame (stride bytes a row). Returns 0 or an
-** error (printed). */
+/* Renders o->repeat frames through port. Returns 0 or an error (printed). */
 static int render(const plr_opts *o, const pl_file_scene *fs, const pl_view *v,
-                  pl_render_opts *ro, uint8_t *frame, size_t stride)
+                  pl_render_opts *ro, const pl_port *port_in)
 {
-	pl_mem mem;
-	pl_port port;
+	pl_port port = *port_in;
 	pl_arena arena;
 	pl_stats st;
 	progress pg;
@@ -199,11 +198,6 @@ static int render(const plr_opts *o, const pl_file_scene *fs, const pl_view *v,
 	double t0, ms;
 	int err;
 
-	err = pl_mem_init(&mem, frame, stride, o->width, o->height, o->format, o->order, &port);
-	if (err) {
-		plr_error("memory port: %s", pl_err_str(err));
-		return err;
-	}
 	pg.shown = 0;
 	pg.last = -1;
 	if (o->progress > 0 || (o->progress < 0 && isatty(STDERR_FILENO))) {
@@ -258,13 +252,15 @@ int main(int argc, char **argv)
 	pl_analysis an;
 	plr_ana_cap acap;
 	uint8_t *frame = NULL;
-	size_t stride;
+	pl_port_dev dev;
+	size_t stride = 0;
 	int rc = plr_parse_args(argc, argv, &o);
 
 	if (rc != PLR_GO) {
 		plr_opts_free(&o);
 		return rc;
 	}
+	memset(&dev, 0, sizeof dev);
 	if (load_scene(&o, &fs)) {
 		plr_opts_free(&o);
 		return PLR_EXIT_FAIL;
@@ -292,6 +288,23 @@ int main(int argc, char **argv)
 		plr_error("no visible-surface method of this build draws this scene");
 		goto out;
 	}
+	if (o.port) {
+		/* the device first: without --size the picture takes its size */
+		if (pl_port_open_spec(&dev, o.port, o.order, NULL)) {
+			plr_error("--port %s: %s", o.port, dev.msg);
+			rc = PLR_EXIT_FAIL;
+			goto out;
+		}
+		if (!o.have_size) {
+			o.width = dev.width;
+			o.height = dev.height;
+		} else if (dev.exact_size && (o.width != dev.width || o.height != dev.height)) {
+			plr_error("--port %s: the device takes %ldx%ld frames, not --size %ldx%ld", o.port,
+			          (long)dev.width, (long)dev.height, (long)o.width, (long)o.height);
+			rc = PLR_EXIT_FAIL;
+			goto out;
+		}
+	}
 	if (setup_view(&o, &fs, &view) || setup_lighting(&o, &fs, &ro.lighting))
 		goto out;
 	if (plr_analysis_setup(&o, &fs, &an))
@@ -311,18 +324,34 @@ int main(int argc, char **argv)
 		plr_error("out of memory");
 		goto out;
 	}
-	stride = pl_format_line_bytes(o.format, o.width);
-	frame = calloc((size_t)o.height, stride ? stride : 1);
-	if (!frame) {
-		plr_error("out of memory");
+	if (o.port && render(&o, &fs, &view, &ro, &dev.port))
 		goto out;
+	if (!o.port || o.out || aux.id || aux.nrm || o.ana.out) {
+		pl_mem mem;
+		pl_port port;
+		int err;
+		stride = pl_format_line_bytes(o.format, o.width);
+		frame = calloc((size_t)o.height, stride ? stride : 1);
+		if (!frame) {
+			plr_error("out of memory");
+			goto out;
+		}
+		err = pl_mem_init(&mem, frame, stride, o.width, o.height, o.format, o.order, &port);
+		if (err) {
+			plr_error("memory port: %s", pl_err_str(err));
+			goto out;
+		}
+		if (render(&o, &fs, &view, &ro, &port))
+			goto out;
 	}
-	if (render(&o, &fs, &view, &ro, frame, stride))
-		goto out;
 	if (plr_write_outputs(&o, &aux, frame, stride) || plr_ana_cap_write(&acap, &o))
 		goto out;
 	rc = PLR_EXIT_OK;
 out:
+	if (o.port && pl_port_close_spec(&dev) && rc == PLR_EXIT_OK) {
+		plr_error("--port %s: %s", o.port, dev.msg);
+		rc = PLR_EXIT_FAIL;
+	}
 	free(frame);
 	plr_aux_free(&aux);
 	plr_ana_cap_free(&acap);

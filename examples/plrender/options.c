@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "plrender.h"
+#include "open.h"
 
 void plr_error(const char *fmt, ...)
 {
@@ -145,6 +146,7 @@ static int opt_size(plr_opts *o, const char *opt, const char *a)
 	}
 	o->width = (int32_t)w;
 	o->height = (int32_t)h;
+	o->have_size = 1;
 	return 0;
 bad:
 	plr_error("%s: bad size '%s' (expected WxH, e.g. 320x240)", opt, a);
@@ -468,6 +470,13 @@ static int opt_progress(plr_opts *o, const char *opt, const char *a)
 
 /* Handlers that print and stop: they return 1. */
 static int opt_help(plr_opts *o, const char *opt, const char *a);
+
+static int opt_port(plr_opts *o, const char *opt, const char *a)
+{
+	(void)opt;
+	o->port = a;
+	return 0;
+}
 static int opt_version(plr_opts *o, const char *opt, const char *a)
 {
 	(void)o;
@@ -488,6 +497,7 @@ typedef struct plr_option {
 static const plr_option options[] = {
 	{ "--output", "-o", "FILE", "write the picture (.png or .ppm)", opt_out },
 	{ "--size", NULL, "WxH", "image size in pixels (default 320x240)", opt_size },
+	{ "--port", NULL, "SPEC", "also send the frame to a device (syntax below)", opt_port },
 	{ "--eye", NULL, "X,Y,Z", "eye position (world units; default: fitted)", opt_eye },
 	{ "--at", NULL, "X,Y,Z", "point looked at (default: the scene's centre)", opt_at },
 	{ "--up", NULL, "X,Y,Z", "up direction (default 0,0,1)", opt_up },
@@ -559,7 +569,9 @@ static int opt_help(plr_opts *o, const char *opt, const char *a)
 	printf("\nformats:");
 	for (k = 0; k < PL_FMT_COUNT; k++)
 		printf(" %s", pl_format_name((pl_format)k));
-	printf("\n\nExit status: 0 on success, 1 when a file or the render fails, 2 for a bad\n"
+	printf("\n\n--port SPEC (without --size the image takes the device's size):\n%s",
+	       pl_port_spec_help());
+	printf("\nExit status: 0 on success, 1 when a file or the render fails, 2 for a bad\n"
 	       "command line. Errors are one line on stderr.\n");
 	return 1;
 }

@@ -38,6 +38,8 @@ typedef struct plr_opts {
 	const char *id_out;           /* --id-out: 16-bit PGM of ids */
 	const char *normal_out;       /* --normal-out: 16-bit PPM of normals */
 	int32_t width, height;        /* --size */
+	int have_size;                /* --size given (else a --port device's size) */
+	const char *port;             /* --port SPEC: also send the frame to a device */
 	int have_eye, have_at, have_up, have_fov;
 	double eye[3], at[3], up[3], fov;
 	unsigned nlights;             /* --light / --point-light, in order */
