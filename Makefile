@@ -146,6 +146,9 @@ check:
 	$(MAKE) test CC=clang BUILD=build/clang
 	$(MAKE) cross
 	$(MAKE) install-check
+	@# the ports against the kernel's own drivers in a VM (TCG: timing under heavy
+	@# host load has failed a run in ten; one retry, and the log says so)
+	$(MAKE) vm-test || { echo "vm-test: failed once, retrying"; $(MAKE) vm-test; }
 
 # ---- demo, bench, install ---------------------------------------------------
 demo:
