@@ -328,14 +328,18 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
                        pl_depth z, pl_nvec3 *n, pl_c15 c[3])
 {
 	int has_n = ((sp->interp | sp->array) & PL_SPAN_NRM) != 0;
+	if (fr->ana && ((sp->interp | sp->array) & PL_SPAN_ST)) {
+		/* a patch under surface analysis: the span's normal only for aux */
+		pl_q30 st[2];
+		int keep_n = has_n && fr->pipe.frags;
+		if (keep_n)
+			span_nrm(sp, i, n);
+		span_st(sp, i, st);
+		if (pl_ana_shade(fr, sp->id, st, x, z, NULL, keep_n ? n : NULL, c))
+			return keep_n;
+	}
 	if (has_n)
 		span_nrm(sp, i, n);
-	if (fr->ana && ((sp->interp | sp->array) & PL_SPAN_ST)) {
-		pl_q30 st[2];
-		span_st(sp, i, st);
-		if (pl_ana_shade(fr, sp->id, st, x, z, NULL, has_n ? n : NULL, c))
-			return has_n;   /* a patch under surface analysis */
-	}
 	if ((sp->interp | sp->array) & PL_SPAN_RGB) {
 		span_rgb(sp, i, c);
 		if (has_n) {

@@ -246,11 +246,12 @@ int pl_ana_cont_init(pl_frame *fr, pl_ana *a);
 int pl_ana_cont_pixel(const pl_frame *fr, const pl_ana *a, uint32_t id, const pl_patch_point *pt,
                       pl_q16 w_q16);
 
-/* The patch at (s, t) (clamped) with its derivatives up to order 2, as
-** pl_patch_eval(p, s, t, 2, pt) gives them (Q16.16, rounded to nearest) but by
-** Horner's rule on the power form cached in a->poly (one conversion per change of
-** patch), a third of the instructions. */
-void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_point *pt);
+/* The patch at (s, t) (clamped) with its derivatives up to order 1 or 2, as
+** pl_patch_eval(p, s, t, order, pt) gives them (Q16.16, rounded to nearest) but
+** from the power form cached in a->poly (one conversion per change of patch), each
+** output one rounded sum of exact products: half the instructions. */
+void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order,
+                 pl_patch_point *pt);
 
 /* The fundamental forms at an evaluated point (order >= 2) with unit normal n
 ** (working space, the sign the caller wants for L, M, N). D = EG - F^2 is formed

@@ -289,7 +289,8 @@ static inline int64_t rsar(int64_t v, unsigned n)
 	return r >> 63 ? -(int64_t)(~r) - 1 : (int64_t)r;
 }
 
-void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_point *pt)
+void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, unsigned order,
+                 pl_patch_point *pt)
 {
 	ana_poly *q = &a->poly;
 	int64_t g[3][3][4];            /* [k][derivative in t][power of s], Q(16 + f) */
@@ -300,7 +301,7 @@ void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_poin
 	if (q->p != p)
 		poly_from(q, p);
 	if (!q->ok) {
-		pl_patch_eval(p, s, t, 2, pt);
+		pl_patch_eval(p, s, t, order < 2 ? 1 : 2, pt);
 		return;
 	}
 	s = s < 0 ? 0 : s > PL_Q30_ONE ? PL_Q30_ONE : s;
@@ -314,6 +315,31 @@ void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_poin
 	S3 = (S2 * S1 + (one >> 1)) >> 26;
 	T3 = (T2 * T1 + (one >> 1)) >> 26;
 	f = q->f;
+	pt->s = s;
+	pt->t = t;
+	if (order < 2) {
+		/* position and tangents only */
+		for (k = 0; k < 3; k++) {
+			int32_t v[3];
+			for (i = 0; i < 4; i++) {
+				const int64_t *c = q->c[k][i];
+				g[k][0][i] = rsar(c[0] * one + c[1] * T1 + c[2] * T2 + c[3] * T3, 26);
+				g[k][1][i] = rsar(c[1] * one + 2 * c[2] * T1 + 3 * c[3] * T2, 26);
+			}
+			v[0] = pl_sat32(rsar(g[k][0][0] * one + g[k][0][1] * S1 + g[k][0][2] * S2 + g[k][0][3] * S3, 26 + f), 0);
+			v[1] = pl_sat32(rsar(g[k][0][1] * one + 2 * g[k][0][2] * S1 + 3 * g[k][0][3] * S2, 26 + f), 0);
+			v[2] = pl_sat32(rsar(g[k][1][0] * one + g[k][1][1] * S1 + g[k][1][2] * S2 + g[k][1][3] * S3, 26 + f), 0);
+			if (k == 0) {
+				pt->d[0][0].x = v[0]; pt->d[1][0].x = v[1]; pt->d[0][1].x = v[2];
+			} else if (k == 1) {
+				pt->d[0][0].y = v[0]; pt->d[1][0].y = v[1]; pt->d[0][1].y = v[2];
+			} else {
+				pt->d[0][0].z = v[0]; pt->d[1][0].z = v[1]; pt->d[0][1].z = v[2];
+			}
+		}
+		pt->order = 1;
+		return;
+	}
 	for (k = 0; k < 3; k++)
 		for (i = 0; i < 4; i++) {
 			const int64_t *c = q->c[k][i];
@@ -342,8 +368,6 @@ void pl_ana_eval(pl_ana *a, const pl_patch *p, pl_q30 s, pl_q30 t, pl_patch_poin
 			pt->d[2][0].z = v[3]; pt->d[1][1].z = v[4]; pt->d[0][2].z = v[5];
 		}
 	}
-	pt->s = s;
-	pt->t = t;
 	pt->order = 2;
 }
 
@@ -578,8 +602,9 @@ static void set_rgb(pl_c15 out[3], const pl_c15 c[3])
 ** there is no value (no normal, a normal line missing the light plane). */
 /* The unit normal of an evaluated point: Qs x Qt (exact in 64 bits) where it stands
 ** well above the rounding noise of the Q16 tangents (as pl_patch_point_normal()
-** decides), else pl_patch_point_normal()'s limit. */
-static int point_normal(const pl_patch_point *pt, pl_nvec3 *n)
+** decides), else pl_patch_point_normal()'s limit (after evaluating the second
+** derivatives it needs, when pt has only the first). */
+static int point_normal(pl_ana *an, const pl_patch *p, pl_patch_point *pt, pl_nvec3 *n)
 {
 	pl_vec3 a = pt->d[1][0], b = pt->d[0][1];
 	int64_t c[3];
@@ -590,8 +615,11 @@ static int point_normal(const pl_patch_point *pt, pl_nvec3 *n)
 	mc = (c[0] < 0 ? (uint64_t)0 - (uint64_t)c[0] : (uint64_t)c[0]) |
 	     (c[1] < 0 ? (uint64_t)0 - (uint64_t)c[1] : (uint64_t)c[1]) |
 	     (c[2] < 0 ? (uint64_t)0 - (uint64_t)c[2] : (uint64_t)c[2]);
-	if (mc >> 1 <= ((uint64_t)ma + mb) << 10)
+	if (mc >> 1 <= ((uint64_t)ma + mb) << 10) {
+		if (pt->order < 2)
+			pl_ana_eval(an, p, pt->s, pt->t, 2, pt);
 		return pl_patch_point_normal(pt, n);
+	}
 	if (pl_normalize64_q30(c[0], c[1], c[2], u))
 		return -1;
 	*n = (pl_nvec3){ u[0], u[1], u[2] };
@@ -631,8 +659,9 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 	pl_patch_point pt;
 	pl_nvec3 nw;
 	pl_vec3 q;
-	pl_ana_eval(a, p, s, t, &pt);
-	if (a->mode >= PL_ANALYSIS_GAUSS && a->mode <= PL_ANALYSIS_RADIUS) {
+	int curv = a->mode >= PL_ANALYSIS_GAUSS && a->mode <= PL_ANALYSIS_RADIUS;
+	pl_ana_eval(a, p, s, t, curv ? 2 : 1, &pt);
+	if (curv) {
 		if (curvature_value(a, &pt, cam->eye, val)) {
 			if (out)
 				out[0] = out[1] = out[2] = PL_C_ONE / 2;
@@ -642,7 +671,7 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 			pl_ana_colour(a, *val, out);
 		return 0;
 	}
-	if (point_normal(&pt, &nw)) {
+	if (point_normal(a, p, &pt, &nw)) {
 		if (out)
 			out[0] = out[1] = out[2] = PL_C_ONE / 2;
 		return -1;
@@ -687,12 +716,11 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 		return 0;
 	}
 	case PL_ANALYSIS_CONTINUITY: {
-		pl_nvec3 ne = to_eye(cam, nw), v;
-		pl_vec3 e;
+		pl_nvec3 ne, v;
+		pl_vec3 e = { 0, 0, 0 };
 		pl_q30 u[3];
-		int cls;
-		pl_camera_to_eye(cam, q, &e);
-		cls = pl_ana_cont_pixel(fr, a, id, &pt, -e.z);
+		unsigned k;
+		int cls = pl_ana_cont_pixel(fr, a, id, &pt, eye_w(cam, q));
 		*val = xf_int(cls);
 		if (!out)
 			return 0;
@@ -700,6 +728,13 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 			set_rgb(out, cont_rgb[cls]);
 			return 0;
 		}
+		/* the eye-space point only for point lights (and samples) */
+		for (k = 0; k < fr->shader.n; k++)
+			if (fr->shader.kind[k] == PL_LIGHT_POINT)
+				break;
+		if (k < fr->shader.n || px < 0)
+			pl_camera_to_eye(cam, q, &e);
+		ne = to_eye(cam, nw);
 		if (px >= 0)
 			v = pl_frame_view_dir(fr, px * PL_Q16_ONE + PL_Q16_ONE / 2, py * PL_Q16_ONE + PL_Q16_ONE / 2);
 		else if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
@@ -782,7 +817,7 @@ static int ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_
 		/* the border lines over the fragment's own shading (as without analysis) */
 		pl_patch_point pt;
 		int cls;
-		pl_ana_eval(a, p, st[0], st[1], &pt);
+		pl_ana_eval(a, p, st[0], st[1], 1, &pt);
 		cls = pl_ana_cont_pixel(fr, a, id, &pt, eye_w(&fr->cam, pt.d[0][0]));
 		a->val[a->cur][x] = cls * PL_ANALYSIS_ONE;
 		if (cls) {
@@ -925,7 +960,7 @@ static int auto_range(pl_frame *fr, pl_ana *a)
 					pl_depth z;
 					int64_t c[3];
 					xf w, d2, val;
-					pl_ana_eval(a, p, s, t, &pt);
+					pl_ana_eval(a, p, s, t, 1, &pt);
 					if (pl_camera_to_eye(&fr->cam, pt.d[0][0], &e) ||
 					    pl_camera_project(&fr->cam, e, &ix, &iy, &z) || z == PL_DEPTH_FAR ||
 					    ix < 0 || iy < 0 || ix >= fr->width * PL_Q16_ONE ||

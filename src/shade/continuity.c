@@ -13,7 +13,7 @@
 ** close. The result is 4 bytes a primitive (one class per border), kept for the
 ** frame.
 **
-** Classes, from 8 samples inside the border (the corners too for the gap):
+** Classes, from 5 samples inside the border (the corners too for the gap):
 **   4 gap      the two borders are more than g0 apart somewhere;
 **   3 kink     positions agree, normals differ by more than g1 degrees (the normals
 **              are oriented consistently across the border: towards the side of
@@ -187,9 +187,9 @@ typedef struct tols {
 static int classify(const pl_patch *pa, int ea, const pl_patch *pb, int eb, int rev, const tols *tl)
 {
 	int k, cls = 1;
-	for (k = 0; k <= 9; k++) {
-		/* k = 0 and 9: the corners (gap only); 1..8: (2k - 1) / 16 */
-		pl_q30 u = k == 0 ? 0 : k == 9 ? PL_Q30_ONE : (pl_q30)((2 * (int64_t)k - 1) * (PL_Q30_ONE / 16));
+	for (k = 0; k <= 6; k++) {
+		/* k = 0 and 6: the corners (gap only); 1..5: (2k - 1) / 10 */
+		pl_q30 u = k == 0 ? 0 : k == 6 ? PL_Q30_ONE : (pl_q30)(((2 * (int64_t)k - 1) * PL_Q30_ONE) / 10);
 		pl_q30 sa, ta, sb, tb;
 		pl_patch_point A, B;
 		pl_vec3 dq, Ta, ia, Tb, ib;
@@ -202,7 +202,7 @@ static int classify(const pl_patch *pa, int ea, const pl_patch *pb, int eb, int 
 		dq = pl_vec3_sub(A.d[0][0], B.d[0][0]);
 		if (pl_vec3_dot64(dq, dq) > tl->g0sq)
 			return 4;
-		if (k == 0 || k == 9 || cls >= 3)
+		if (k == 0 || k == 6 || cls >= 3)
 			continue;
 		if (pl_patch_normal(pa, sa, ta, &na) || pl_patch_normal(pb, sb, tb, &nb))
 			continue;
