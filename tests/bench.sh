@@ -44,3 +44,13 @@ row teapot 320x240 catmull-newell exact
 for algo in watkins zbuffer warnock nns; do
   row tests/data/tri2000.obj 320x240 $algo gouraud
 done
+# issue 7: the surface analysis modes against plain exact shading (each method's
+# first row), per covered pixel; the legend is drawn (its pixels are not counted
+# as covered) and the automatic range's (s, t) samples are included
+for algo in zbuffer watkins pixel; do
+  "$R" --help | grep -q "^methods:.* $algo\( \|$\)" || continue
+  row teapot 320x240 $algo exact
+  for mode in gauss mean kmin kmax radius zebra highlight isophote draft continuity; do
+    row teapot 320x240 $algo exact --analysis $mode
+  done
+done
