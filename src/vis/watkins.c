@@ -1112,24 +1112,38 @@ static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 ** every patch border (where the inner weights are exactly 0 and 1). With
 ** positions_only, only the image y of each point is computed (into ys). Returns
 ** 0, or 1 when a point cannot be projected (the patch must be clipped). */
-static int eval_line(wk *w, const wpatch *ps, uint32_t k, void *out, int positions_only,
-                     pl_q16 *ys)
+typedef int64_t eye_cp[4][4][3];   /* [a across][b along][xyz], eye space */
+
+static void eye_points(const wk *w, const wpatch *ps, eye_cp P)
 {
-	pl_frame *fr = w->fr;
-	const pl_camera *cam = &fr->cam;
-	int64_t P[4][4][3];        /* [a across][b along][xyz], eye space */
-	int64_t C[4][3], E[4][3];  /* the line's control points, their derivative across */
-	uint32_t n = w->n, m;
-	const int32_t *wi = w->bw + 8 * k;
-	int a, b, c;
-	finfo fi;
+	int a, b;
 	for (a = 0; a < 4; a++)
 		for (b = 0; b < 4; b++) {
-			pl_vec3 q = fast_eye(cam, ps->dir ? ps->p->b[b][a] : ps->p->b[a][b]);
+			pl_vec3 q = fast_eye(&w->fr->cam, ps->dir ? ps->p->b[b][a] : ps->p->b[a][b]);
 			P[a][b][0] = q.x;
 			P[a][b][1] = q.y;
 			P[a][b][2] = q.z;
 		}
+}
+
+/* As described above; P: the patch's eye-space control points in its line
+** direction (eye_points), or NULL to compute them. */
+static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int positions_only,
+                       pl_q16 *ys, const int64_t (*Pin)[4][3])
+{
+	pl_frame *fr = w->fr;
+	const pl_camera *cam = &fr->cam;
+	eye_cp Pbuf;
+	const int64_t (*P)[4][3] = Pin;
+	int64_t C[4][3], E[4][3];  /* the line's control points, their derivative across */
+	uint32_t n = w->n, m;
+	const int32_t *wi = w->bw + 8 * k;
+	int b, c;
+	finfo fi;
+	if (!P) {
+		eye_points(w, ps, Pbuf);
+		P = (const int64_t (*)[4][3])Pbuf;
+	}
 	for (b = 0; b < 4; b++)
 		for (c = 0; c < 3; c++) {
 			C[b][c] = pl_rshr64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
@@ -1276,6 +1290,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	if (!clip) {
 		/* first rows of the grid points, then of the cells */
 		pl_q16 *gy;
+		eye_cp P;
 		size_t ncy = ((size_t)n * n + 1) & ~(size_t)1;   /* keeps the cell list aligned */
 		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + ncy * sizeof(int16_t) +
 		                (size_t)n * n * sizeof(wcell);
@@ -1286,8 +1301,9 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		gy = pl_pool_ptr(&w->pool, th);
 		cy0 = (int16_t *)(void *)(gy + (n + 1) * (n + 1));
 		tmp.dir = 0;
+		eye_points(w, &tmp, P);
 		for (i = 0; i <= n && !tmp.clip; i++) {
-			int r = eval_line(w, &tmp, i, NULL, 1, gy + i * (n + 1));
+			int r = eval_line_p(w, &tmp, i, NULL, 1, gy + i * (n + 1), (const int64_t (*)[4][3])P);
 			if (r < 0) {
 				pl_pool_free(&w->pool, th, gbytes);
 				return r;
@@ -1444,7 +1460,7 @@ static int patch_line(wk *w, wpatch *ps, uint32_t l, void **out)
 			return PL_ERR_NOMEM;
 		/* the pool does not move: ps stays valid */
 		lines[l] = (uint16_t)h;
-		r = eval_line(w, ps, l, pl_pool_ptr(&w->pool, h), 0, NULL);
+		r = eval_line_p(w, ps, l, pl_pool_ptr(&w->pool, h), 0, NULL, NULL);
 		if (r < 0)
 			return r;
 		if (r > 0)
