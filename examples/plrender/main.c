@@ -254,7 +254,10 @@ int main(int argc, char **argv)
 	uint8_t *frame = NULL;
 	pl_port_dev dev;
 	size_t stride = 0;
-	int rc = plr_parse_args(argc, argv, &o);
+	int rc;
+
+	plr_port_help = pl_port_spec_help();
+	rc = plr_parse_args(argc, argv, &o);
 
 	if (rc != PLR_GO) {
 		plr_opts_free(&o);

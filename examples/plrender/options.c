@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include "plrender.h"
-#include "open.h"
 
 void plr_error(const char *fmt, ...)
 {
@@ -471,6 +470,8 @@ static int opt_progress(plr_opts *o, const char *opt, const char *a)
 /* Handlers that print and stop: they return 1. */
 static int opt_help(plr_opts *o, const char *opt, const char *a);
 
+const char *plr_port_help;
+
 static int opt_port(plr_opts *o, const char *opt, const char *a)
 {
 	(void)opt;
@@ -569,9 +570,10 @@ static int opt_help(plr_opts *o, const char *opt, const char *a)
 	printf("\nformats:");
 	for (k = 0; k < PL_FMT_COUNT; k++)
 		printf(" %s", pl_format_name((pl_format)k));
-	printf("\n\n--port SPEC (without --size the image takes the device's size):\n%s",
-	       pl_port_spec_help());
-	printf("\nExit status: 0 on success, 1 when a file or the render fails, 2 for a bad\n"
+	if (plr_port_help)
+		printf("\n\n--port SPEC (without --size the image takes the device's size):\n%s",
+		       plr_port_help);
+	printf("\n\nExit status: 0 on success, 1 when a file or the render fails, 2 for a bad\n"
 	       "command line. Errors are one line on stderr.\n");
 	return 1;
 }

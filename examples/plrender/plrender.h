@@ -13,6 +13,10 @@
 #include "patchline.h"
 #include "patchline/file.h"
 
+/* The --port syntax for --help, set by a program that links the device ports
+** (plrender); fbdemo, which links options.c without them, leaves it NULL. */
+extern const char *plr_port_help;
+
 /* Exit codes. */
 enum { PLR_GO = -1, PLR_EXIT_OK = 0, PLR_EXIT_FAIL = 1, PLR_EXIT_USAGE = 2 };
 
