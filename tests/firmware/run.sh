@@ -249,7 +249,8 @@ run_oled() {
 # fit_and_run TAG TARGET METHOD W H FORMAT ORDERS RUNNER [extra -D...]
 # Builds and runs the image. The arena is sized by the host's measured peak; a
 # 32-bit target can need a little more (other struct layouts), so when the run
-# reports arena_short=N the image is rebuilt with N more bytes (up to 4 times).
+# reports arena_short=N the image is rebuilt with at least N more bytes (up to 4
+# times, at least doubling the extra each time).
 # Returns 0 after a run, 2 when the image does not fit the board, 1 when the
 # build failed otherwise.
 fit_and_run() {
@@ -265,6 +266,9 @@ fit_and_run() {
 		$frunner "$ftag"
 		n=$(short_by "$ftag")
 		[ "$n" -gt 0 ] && [ $tries -lt 4 ] || return 0
+		# grow by what was missing, at least doubling (a method's need can
+		# grow with the arena it is given)
+		[ $n -gt $more ] || n=$more
 		more=$((more + (n + 63) / 64 * 64))
 		tries=$((tries + 1))
 		echo "firmware: $ftag: the arena was $n bytes short on the target; again with $more more"
