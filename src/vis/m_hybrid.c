@@ -33,6 +33,9 @@
 **   quintic's subspans are the longest.
 */
 #include "psurf.h"
+#if defined(PS_EVIDENCE) || defined(PS_DEBUG)
+#include <stdio.h>
+#endif
 #ifdef PS_EVIDENCE
 /* Developer instrument (never in a normal build): for every accepted subspan, the
 ** blend's actual maximum error against exact per-pixel normals, printed with the
@@ -160,7 +163,7 @@ static void normal_family(const psurf *ps, const ps_piece *pc, const pl_fpoint *
 }
 
 /* The end data of a solved point p with an order-3 evaluation. */
-static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *e)
+static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *e, int32_t du, int32_t dv)
 {
 	int64_t nf[6][3], n1[3], n2[3], q[3], q2[3], r, aa, bb, qq;
 	int64_t d1[2], d2[2], a, b;
@@ -180,6 +183,15 @@ static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *
 	a = clamp64(d1[0], (int64_t)1 << 31);
 	b = clamp64(d1[1], (int64_t)1 << 31);
 	normal_family(ps, pc, &p->f, nf);
+	if (du || dv) {
+		/* p->f was evaluated before the last Newton step (du, dv): carry the normal
+		** and its first derivatives to the step's end, to first order */
+		for (k = 0; k < 3; k++) {
+			nf[0][k] += pl_fsar(nf[1][k] * du + nf[2][k] * dv, 30);
+			nf[1][k] += pl_fsar(nf[3][k] * du + nf[4][k] * dv, 30);
+			nf[2][k] += pl_fsar(nf[4][k] * du + nf[5][k] * dv, 30);
+		}
+	}
 	/* n' = n_u u' + n_v v' (scale of nf * 2^30 / px), n'' likewise / px^2 */
 	{
 		int64_t aa2 = pl_fsar(a * a, 30), ab = pl_fsar(a * b, 30), bb2 = pl_fsar(b * b, 30);
@@ -230,22 +242,63 @@ static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *
 		      pl_fsar((int64_t)f->d[PL_FD_T][2] * b2, 1)) / w * 2;                      /* Q30 / px^2 */
 		g1 = clamp64(g1, (int64_t)1 << 40);
 		g2 = clamp64(g2, (int64_t)1 << 40);
-		/* t0 < 2^32, g Q30: t0 g / 2^14 is Q16 */
-		e->z1 = t0 * pl_fsar(g1, 14);
-		e->z2 = t0 * pl_fsar(g2 - 2 * pl_fsar(g1 * g1, 30), 14);
+#ifdef PS_DEBUG
+		{
+			static int nd;
+			if (ps->y == 120 && nd < 4 && p->x > 120 * 65536 && p->x < 200 * 65536) {
+				ps_pt q1 = *p, qq2 = *p;
+				int64_t h = 4 * PL_Q16_ONE;
+				nd++;
+				if (ps_solve(ps, pc, p->x + h, 1, 0, 10, &q1) == 0 && ps_solve(ps, pc, p->x - h, 1, 0, 10, &qq2) == 0) {
+					pl_fpatch_eval(&pc->fp, q1.u, q1.v, 1, &q1.f);
+					pl_fpatch_eval(&pc->fp, qq2.u, qq2.v, 1, &qq2.f);
+					/* w(x+h) - 2 w + w(x-h) over h^2 / w, Q30 per px^2 (h = 4 px) */
+					fprintf(stderr, "w check: g1 %lld fd %lld | g2 %lld fd %lld | u2 %lld v2 %lld\n", (long long)g1,
+					        (long long)(((int64_t)q1.f.d[0][2] - qq2.f.d[0][2]) * PL_Q30_ONE / 8 / w),
+					        (long long)g2, (long long)(((int64_t)q1.f.d[0][2] - 2 * (int64_t)w + qq2.f.d[0][2]) * (PL_Q30_ONE / 16) / w),
+					        (long long)d2[0], (long long)d2[1]);
+				}
+			}
+		}
+#endif
+		/* t0 < 2^33, g Q30 (limited to 2^29: half the distance per pixel, beyond
+		** only next to a fold): t0 g / 2^14 is Q16 */
+		e->z1 = pl_fsar(t0 * clamp64(g1, (int64_t)1 << 29), 14);
+		e->z2 = pl_fsar(t0 * clamp64(g2 - 2 * pl_fsar(g1 * g1, 30), (int64_t)1 << 29), 14);
 	}
 }
 
 /* Solves pixel centre xc exactly from the predicted point p (u, v set). */
 static int solve_end(psurf *ps, const ps_piece *pc, int64_t xc, int side, ps_pt *p, endd *e)
 {
+	/* a good prediction: one order-3 evaluation serves the Newton step and the
+	** end's derivatives (the step moves the point by less than 2^-6 pixels, so
+	** the normal is that of a point 2^-6 pixels away, about 1e-4 radians off at
+	** most; the point itself is exact to the square of that) */
+	pl_fpatch_eval(&pc->fp, p->u, p->v, 3, &p->f);
+	p->order = 3;
+	p->x = xc;
+	pl_q30 u0 = p->u, v0 = p->v;
+	if (ps_newton_once(ps, pc, p, 6) == 0) {
+#ifdef PS_DEBUG
+		{ static long ok1; if ((++ok1 & 1023) == 0) fprintf(stderr, "fast ends %ld\n", ok1); }
+#endif
+		end_data(ps, pc, p, e, p->u - u0, p->v - v0);
+		return 0;
+	}
+#ifdef PS_DEBUG
+	{ static long no1; if ((++no1 & 1023) == 0) fprintf(stderr, "slow ends %ld\n", no1); }
+#endif
+#ifdef PS_DEBUG
+	ps->dbg_ends++;
+#endif
 	if (ps_solve(ps, pc, xc, 1, side, 10, p))
 		return -1;
 	/* the evaluation is of the point before the last (tiny) step: evaluate the
 	** converged point for the derivatives */
 	pl_fpatch_eval(&pc->fp, p->u, p->v, 3, &p->f);
 	p->order = 3;
-	end_data(ps, pc, p, e);
+	end_data(ps, pc, p, e, 0, 0);
 	return 0;
 }
 
@@ -264,6 +317,42 @@ static void predict(const endd *e, int64_t x, ps_pt *p)
 	dv += e->v;
 	p->u = (pl_q30)(du < 0 ? 0 : du > PL_Q30_ONE ? PL_Q30_ONE : du);
 	p->v = (pl_q30)(dv < 0 ? 0 : dv > PL_Q30_ONE ? PL_Q30_ONE : dv);
+}
+
+/* The quintic Hermite of a quantity through both ends of a subspan, at the
+** fraction tau (Q30) of its length: f0, f1 its values, d0, d1, e0, e1 its first and
+** second derivatives times the length l and l^2 (see blend_setup for the
+** coefficients). |values| < 2^33. */
+static int64_t herm5(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t e0, int64_t e1, int32_t tau)
+{
+	int64_t D = f1 - f0;
+	int64_t a5 = (12 * D - 6 * d0 - 6 * d1 - e0 + e1) / 2;
+	int64_t a4 = (-30 * D + 16 * d0 + 14 * d1 + 3 * e0 - 2 * e1) / 2;
+	int64_t a3 = (20 * D - 12 * d0 - 8 * d1 - 3 * e0 + e1) / 2;
+	int64_t r = a5;
+	r = pl_fsar(r * tau, 30) + a4;
+	r = pl_fsar(r * tau, 30) + a3;
+	r = pl_fsar(r * tau, 30) + e0 / 2;
+	r = pl_fsar(r * tau, 30) + d0;
+	return pl_fsar(r * tau, 30) + f0;
+}
+
+/* The point at pixel offset k of a subspan a..b (L pixels along step) predicted
+** by the quintic Hermite of u(x), v(x) through both ends. */
+static void predict_mid(const endd *a, const endd *b, int L, int k, int step, ps_pt *p)
+{
+	int64_t l = (int64_t)L * step, u, v;
+	int32_t tau = (int32_t)(((int64_t)k << 30) / L);
+	if (a->sing || b->sing || L > 256) {
+		predict(a, a->x + (int64_t)k * step * PL_Q16_ONE, p);
+		return;
+	}
+	u = herm5(a->u, b->u, l * clamp64(a->u1, (int64_t)1 << 28), l * clamp64(b->u1, (int64_t)1 << 28),
+	          l * l * clamp64(a->u2, (int64_t)1 << 24), l * l * clamp64(b->u2, (int64_t)1 << 24), tau);
+	v = herm5(a->v, b->v, l * clamp64(a->v1, (int64_t)1 << 28), l * clamp64(b->v1, (int64_t)1 << 28),
+	          l * l * clamp64(a->v2, (int64_t)1 << 24), l * l * clamp64(b->v2, (int64_t)1 << 24), tau);
+	p->u = (pl_q30)(u < 0 ? 0 : u > PL_Q30_ONE ? PL_Q30_ONE : u);
+	p->v = (pl_q30)(v < 0 ? 0 : v > PL_Q30_ONE ? PL_Q30_ONE : v);
 }
 
 /* ---- blending ----------------------------------------------------------------------- */
@@ -339,13 +428,14 @@ static int64_t vlen(const int64_t v[3])
 
 /* The blending error estimates of a subspan of L pixels (radians, Q30):
 ** e1 (linear), e3 (cubic) and e5 (quintic). See the file's comment. */
-static void estimates(const endd *a, const endd *b, int L, int64_t est[3])
+static void estimates(const endd *a, const endd *b, int L, int step, int64_t est[3])
 {
 	int64_t A[3], B[3], C[3], Dv[3], e1, e3;
 	int k;
 	for (k = 0; k < 3; k++) {
 		int64_t D = (int64_t)b->n[k] - a->n[k];
-		int64_t d0 = clamp64(a->n1[k], (int64_t)1 << 40) * L, d1 = clamp64(b->n1[k], (int64_t)1 << 40) * L;
+		/* derivatives along the walking direction (step = +-1 pixel) */
+		int64_t d0 = clamp64(a->n1[k], (int64_t)1 << 40) * L * step, d1 = clamp64(b->n1[k], (int64_t)1 << 40) * L * step;
 		int64_t e0 = clamp64(a->n2[k], (int64_t)1 << 40) * L * L, e1v = clamp64(b->n2[k], (int64_t)1 << 40) * L * L;
 		A[k] = d0 - D;
 		B[k] = D - d1;
@@ -454,10 +544,10 @@ static int end_from(psurf *ps, const ps_piece *pc, const ps_span *sp, int kind, 
 }
 
 /* The depth blend's error estimate (Q16 depth units), as for the normal. */
-static int64_t zest(const endd *a, const endd *b, int L, unsigned m)
+static int64_t zest(const endd *a, const endd *b, int L, int step, unsigned m)
 {
-	int64_t D = pl_fsar(b->z - a->z, 4), d0 = pl_fsar(clamp64(a->z1, (int64_t)1 << 50), 4) * L;
-	int64_t d1 = pl_fsar(clamp64(b->z1, (int64_t)1 << 50), 4) * L;
+	int64_t D = pl_fsar(b->z - a->z, 4), d0 = pl_fsar(clamp64(a->z1, (int64_t)1 << 50), 4) * L * step;
+	int64_t d1 = pl_fsar(clamp64(b->z1, (int64_t)1 << 50), 4) * L * step;
 	int64_t e0 = pl_fsar(clamp64(a->z2, (int64_t)1 << 44), 4) * L * L, e1 = pl_fsar(clamp64(b->z2, (int64_t)1 << 44), 4) * L * L;
 	int64_t ea = ((int64_t)ps_abs64(d0 - D) + (int64_t)ps_abs64(D - d1)) * 4 / 27;
 	int64_t eb = ((int64_t)ps_abs64(2 * d0 + d1 + e0 / 2 - 3 * D) + (int64_t)ps_abs64(-d0 - 2 * d1 + e1 / 2 + 3 * D)) * 108 / 3125;
@@ -472,20 +562,52 @@ static int64_t zest(const endd *a, const endd *b, int L, unsigned m)
 ** the blending error converges only inside that radius), and the depth blend
 ** within 2^-14 of the distance term B / w (keeps the order of surfaces where
 ** they meet: a relative depth error of 6e-5). */
-static int accept(const hyb *h, const endd *a, const endd *b, int L, int64_t dfold, int64_t *err)
+#ifdef PS_DEBUG
+static int ps_dbg_row;
+#endif
+static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, int64_t dfold, int64_t *err)
 {
 	int64_t est[3], zt;
 	unsigned m = h->order <= 1 ? 1 : h->order <= 3 ? 2 : 3;
-	estimates(a, b, L, est);
+	estimates(a, b, L, step, est);
 	*err = est[m - 1];
 	if (m == 3)
 		*err *= 3;                /* the quintic's estimate is a ratio: a safety of 3 */
+#ifdef PS_DEBUG
+	{
+		static int shown;
+		if (L >= 4 && shown < 12 && !a->sing && !b->sing && a->x < 60 * 65536 && ps_dbg_row == 120) {
+			int k;
+			shown++;
+			fprintf(stderr, "L %d:", L);
+			for (k = 0; k < 3; k++)
+				fprintf(stderr, " [D %lld Ld0 %lld Ld1 %lld LLe0 %lld LLe1 %lld]", (long long)((int64_t)b->n[k] - a->n[k]) >> 10,
+				        (long long)(a->n1[k] * L) >> 10, (long long)(b->n1[k] * L) >> 10, (long long)(a->n2[k] * L * L) >> 10, (long long)(b->n2[k] * L * L) >> 10);
+			fprintf(stderr, " x %lld -> %lld\n", (long long)(a->x >> 16), (long long)(b->x >> 16));
+		}
+	}
+	{
+		static long rf, re, rz, ok;
+		int why = (int64_t)L * PL_Q16_ONE > dfold ? 1 : *err > h->tol ? 2 :
+		          zest(a, b, L, step, m) > (int64_t)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14) ? 3 : 0;
+		if (why == 1) rf++; else if (why == 2) re++; else if (why == 3) rz++; else ok++;
+		if (ps_dbg_row == 120 && L > 15 && L < 20)
+			fprintf(stderr, "udata L %d du %lld Lu1a %lld Lu1b %lld LLu2a %lld LLu2b %lld | dv %lld Lv1a %lld Lv1b %lld LLv2a %lld LLv2b %lld\n", L, (long long)((int64_t)b->u - a->u), (long long)(a->u1 * L), (long long)(b->u1 * L), (long long)(a->u2 * L * L), (long long)(b->u2 * L * L),
+			        (long long)((int64_t)b->v - a->v), (long long)(a->v1 * L), (long long)(b->v1 * L), (long long)(a->v2 * L * L), (long long)(b->v2 * L * L));
+		if (ps_dbg_row == 120 && L > 15 && L < 20)
+			fprintf(stderr, "zdata L %d D %lld Ld0 %lld Ld1 %lld LLe0 %lld LLe1 %lld\n", L, (long long)(b->z - a->z), (long long)(a->z1 * L), (long long)(b->z1 * L), (long long)(a->z2 * L * L), (long long)(b->z2 * L * L));
+		if (ps_dbg_row == 120)
+			fprintf(stderr, "row120 x %lld..%lld L %d why %d e %lld tol %lld dfold %lld zest %lld zt %lld sing %d %d\n", (long long)(a->x >> 16), (long long)(b->x >> 16), L, why, (long long)*err, (long long)h->tol, (long long)(dfold == INT64_MAX ? -1 : dfold >> 16), (long long)zest(a, b, L, step, m), (long long)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14), a->sing, b->sing);
+		if (((rf + re + rz + ok) & 4095) == 0)
+			fprintf(stderr, "accept: fold %ld err %ld depth %ld ok %ld (L %d e %lld z %lld zt %lld)\n", rf, re, rz, ok, L, (long long)*err, (long long)zest(a, b, L, step, m), (long long)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14));
+	}
+#endif
 	if ((int64_t)L * PL_Q16_ONE > dfold)
 		return 0;
 	if (*err > h->tol)
 		return 0;
 	(void)zt;
-	return zest(a, b, L, m) <= (int64_t)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14);
+	return zest(a, b, L, step, m) <= (int64_t)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14);
 }
 
 #define HSTACK 14
@@ -508,6 +630,9 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	xs = ltr ? p0 : p1;
 	xe = ltr ? p1 : p0;
 	n = (xe - xs) * step;
+#ifdef PS_DEBUG
+	ps->dbg_ends = 0;
+#endif
 	if (n <= 2 && h->adaptive) {
 		/* a span of at most three pixels: every pixel exactly (cheaper than ends) */
 		ps_pixels(ps, pc, sp);
@@ -553,7 +678,10 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			if (d < dfold)
 				dfold = d;
 		}
-		if (L <= 1 || accept(h, &cur, top, L, dfold, &err)) {
+#ifdef PS_DEBUG
+		ps_dbg_row = ps->y;
+#endif
+		if (L <= 1 || accept(h, &cur, top, L, step, dfold, &err)) {
 			if (L <= 1)
 				emit_exact(ps, pc, &cur, xc0);
 			else
@@ -570,18 +698,39 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			int64_t xmc = (int64_t)xm * PL_Q16_ONE + PL_Q16_ONE / 2;
 			endd *mid = &stk[sp_n];
 			ps_pt q;
-			predict(&cur, xmc, &q);
+			predict_mid(&cur, top, L, L / 2, step, &q);
 			if (solve_end(ps, pc, xmc, sp->side, &q, mid)) {
-				predict(top, xmc, &q);
-				if (solve_end(ps, pc, xmc, sp->side, &q, mid))
-					goto pixels;
+				predict(&cur, xmc, &q);
+				if (solve_end(ps, pc, xmc, sp->side, &q, mid)) {
+					predict(top, xmc, &q);
+					if (solve_end(ps, pc, xmc, sp->side, &q, mid))
+						goto pixels;
+				}
 			}
 			sp_n++;
 		}
 	}
 	emit_exact(ps, pc, &cur, xe);
+#ifdef PS_DEBUG
+	{
+		static long spans, ends, px, hist[8];
+		spans++;
+		px += n + 1;
+		hist[n < 2 ? 0 : n < 4 ? 1 : n < 8 ? 2 : n < 16 ? 3 : n < 32 ? 4 : n < 64 ? 5 : 6]++;
+		ends += ps->dbg_ends;
+		if ((spans & 1023) == 0)
+			fprintf(stderr, "spans %ld ends %ld px %ld; by length <2 %ld <4 %ld <8 %ld <16 %ld <32 %ld <64 %ld more %ld\n", spans, ends, px, hist[0], hist[1], hist[2], hist[3], hist[4], hist[5], hist[6]);
+	}
+#endif
 	return;
 pixels:
+#ifdef PS_DEBUG
+	{
+		static long np;
+		if ((++np & 63) == 0)
+			fprintf(stderr, "pixels fallback %ld (stack %d L?)\n", np, sp_n);
+	}
+#endif
 	{
 		/* fall back to exact pixels from cur to the end */
 		ps_span rest = *sp;

@@ -135,6 +135,7 @@ typedef struct ps_piece {
 	** the large common offsets leave the coefficients, which keeps precision */
 	int32_t ox, oy;                  /* pixels */
 	int32_t kw;
+	pl_depth zmin;                   /* nearest depth of the control hull */
 	pl_fpatch fp;
 	ps_edgep edge[PS_MAX_EDGEP];
 } ps_piece;
@@ -202,6 +203,7 @@ struct psurf {
 	size_t xscr_bytes;
 	/* statistics (debug, tests) */
 	uint32_t n_pair_bad, n_newton_fail, n_loops;
+	long dbg_ends;
 	void *mctx;                      /* the method's own state */
 };
 
@@ -241,6 +243,11 @@ void ps_row_piece(psurf *ps, const ps_piece *pc);
 ** steps that cross it). Returns 0 when converged, -1 otherwise. */
 int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
              int iters, ps_pt *p);
+
+/* One Newton step at the evaluated point p (p->f at (p->u, p->v), target
+** image x p->x on the current row), taken only when the residual is already
+** below 2^-bits pixels. Returns 0 (stepped) or -1 (p unchanged). */
+int ps_newton_once(const psurf *ps, const ps_piece *pc, ps_pt *p, unsigned bits);
 
 /* The first point of a span next to a fold end: from the fold (u, v) at image x
 ** xf, the point of the same region at image x (|x - xf| small), found along the

@@ -1099,6 +1099,16 @@ static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, p
 	pc->t0 = t0;
 	pc->lev = (uint8_t)lev;
 	pc->bytes = (uint16_t)sizeof(ps_piece);
+	{
+		int64_t wmin = INT64_MAX;
+		int i, j;
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++)
+				if (sc->b[i][j][2] < wmin)
+					wmin = sc->b[i][j][2];
+		/* W in Q32: to Q16 for the camera's depth */
+		pc->zmin = pl_camera_depth(&ps->fr->cam, (pl_q16)pl_fsar(wmin, 16));
+	}
 	pc->orient = (uint8_t)orient_net(sc->b, &collapsed);
 	set_frame(ps, pc, sc->b);
 	pl_fpatch_from_bezier(&pc->fp, (const int64_t (*)[4][3])sc->b, collapsed);
@@ -1125,8 +1135,15 @@ static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, p
 	}
 	pc->r0 = (int16_t)r0;
 	pc->r1 = (int16_t)r1;
-	pc->next = ps->active;
-	ps->active = (uint16_t)h;
+	{
+		/* the active list is kept nearest first, so that pieces behind what is
+		** drawn already can be passed over (psurf_row.c) */
+		uint16_t *link = &ps->active;
+		while (*link && ((const ps_piece *)pl_pool_ptr(&ps->pool, *link))->zmin <= pc->zmin)
+			link = &((ps_piece *)pl_pool_ptr(&ps->pool, *link))->next;
+		pc->next = *link;
+		*link = (uint16_t)h;
+	}
 	return 0;
 }
 

@@ -342,6 +342,18 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 	return -1;
 }
 
+int ps_newton_once(const psurf *ps, const ps_piece *pc, ps_pt *p, unsigned bits)
+{
+	resid r;
+	int32_t du, dv;
+	residuals(pc, &p->f, p->x, ps->yc, &r);
+	if (!ps_small(pc, r.h, r.w, bits) || !ps_small(pc, r.g, r.w, bits) || newton_step(&r, &du, &dv))
+		return -1;
+	p->u = clamp01((int64_t)p->u + du);
+	p->v = clamp01((int64_t)p->v + dv);
+	return 0;
+}
+
 void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int second, int64_t d1[2], int64_t d2[2])
 {
 	const pl_fpoint *f = &p->f;
@@ -426,10 +438,10 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 /* ---- the first pixel next to a fold ------------------------------------------------- */
 
 /* Moves (u, v) onto the row's level curve Yh - y W = 0 along its gradient. */
-static void onto_level(const psurf *ps, const ps_piece *pc, pl_q30 *u, pl_q30 *v, pl_fpoint *f)
+static void onto_level(const psurf *ps, const ps_piece *pc, pl_q30 *u, pl_q30 *v, pl_fpoint *f, int iters)
 {
 	int it;
-	for (it = 0; it < 3; it++) {
+	for (it = 0; it < iters; it++) {
 		int64_t w, g, gu, gv, den;
 		uint64_t m;
 		int sh;
@@ -453,7 +465,7 @@ static void onto_level(const psurf *ps, const ps_piece *pc, pl_q30 *u, pl_q30 *v
 		*u = clamp01((int64_t)*u + ps_ratio_q30(-g * gu, den));
 		*v = clamp01((int64_t)*v + ps_ratio_q30(-g * gv, den));
 	}
-	pl_fpatch_eval(&pc->fp, *u, *v, 1, f);
+	/* f is the evaluation before the last step (close enough for the callers) */
 }
 
 int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int64_t xf,
@@ -488,7 +500,7 @@ int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int6
 	dv = t[1];
 	qu = clamp01((int64_t)uf + pl_fsar(du * s0, 30));
 	qv = clamp01((int64_t)vf + pl_fsar(dv * s0, 30));
-	onto_level(ps, pc, &qu, &qv, &f);
+	onto_level(ps, pc, &qu, &qv, &f, 2);
 	dx0 = ps_x_of(pc, &f) - xf;
 	sig = s0 * 4;
 	if (dx0 && (dx0 < 0) == (dx < 0)) {
@@ -724,6 +736,24 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 	return r->dir ? 0 : -1;
 }
 
+/* Whether every pixel of the span is behind a fragment already resolved
+** (nearer than anything the piece's control hull holds). */
+static int hidden(const psurf *ps, const ps_piece *pc, const ps_span *sp)
+{
+	const pl_fragline *fl = ps->fr->pipe.frags;
+	int32_t x0 = pl_px_ceil(sp->xl), x1 = pl_px_ceil(sp->xr), x;
+	if (!fl)
+		return 0;
+	if (x0 < 0)
+		x0 = 0;
+	if (x1 > ps->fr->width)
+		x1 = ps->fr->width;
+	for (x = x0; x < x1; x++)
+		if (fl->depth[x] >= pc->zmin)
+			return 0;
+	return 1;
+}
+
 /* Follows the row's level curve Yh - y W = 0 from the left end a in the
 ** direction of rising x (S / W^2 > 0 along side * (G_v, -G_u)) until it comes
 ** within two steps of an unused right end of ends[idx[0..n)]. Returns that
@@ -731,7 +761,7 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 static int trace_pair(psurf *ps, const ps_piece *pc, int side, const rend *a, const rend *ends,
                       const int *idx, int n, const uint8_t *used)
 {
-	pl_q30 u = a->u, v = a->v, h = PL_Q30_ONE / 128, pu = 0, pv = 0;
+	pl_q30 u = a->u, v = a->v, h = PL_Q30_ONE / 48, pu = 0, pv = 0;
 	int64_t xmax = INT64_MIN;
 	int step, k;
 	pl_fpoint f;
@@ -775,7 +805,7 @@ static int trace_pair(psurf *ps, const ps_piece *pc, int side, const rend *a, co
 		pv = t[1];
 		u = clamp01((int64_t)u + pl_fmul(t[0], h));
 		v = clamp01((int64_t)v + pl_fmul(t[1], h));
-		onto_level(ps, pc, &u, &v, &f);
+		onto_level(ps, pc, &u, &v, &f, 2);
 		if (step > 2 && (u == 0 || u == PL_Q30_ONE || v == 0 || v == PL_Q30_ONE) && bk < 0)
 			return -1;
 	}
@@ -845,6 +875,21 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			if (ends[idx[i + 1]].x - ends[idx[i]].x <= PL_Q16_ONE / 64 &&
 			    ends[idx[i]].dir != ends[idx[i + 1]].dir)
 				ok = 0;
+#ifdef PS_DEBUG
+		{
+			static long cnt[4], tot;
+			int why = (n & 1) ? 2 : !ok ? 1 : 0;
+			for (i = 0; !why && i < n; i++)
+				if (ends[idx[i]].dir != ((i & 1) ? -1 : 1))
+					why = 3;
+			tot++;
+			if (why) {
+				cnt[why]++;
+				if (((cnt[1] + cnt[2] + cnt[3]) & 255) == 0)
+					DBG("trace pairing: ties %ld odd %ld order %ld of %ld (id %u row %d n %d)\n", cnt[1], cnt[2], cnt[3], tot, pc->id, ps->y, n);
+			}
+		}
+#endif
 		for (i = 0; ok && i < n; i++)
 			if (ends[idx[i]].dir != ((i & 1) ? -1 : 1))
 				ok = 0;
@@ -882,6 +927,8 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			sp.kl = a->kind;
 			sp.kr = b->kind;
 			sp.side = side;
+			if (hidden(ps, pc, &sp))
+				continue;
 			ps->xm->span(ps, pc, &sp);
 		}
 	}
