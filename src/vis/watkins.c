@@ -1526,6 +1526,16 @@ static int enter_cell(wk *w, wpatch *ps, uint32_t c)
 				q[k].z = l[k]->z;
 				unpack_attrs(kind, l[k]->pk, q[k].a);
 			}
+			/* a cell wholly left or right of the image covers no pixel (no
+			** part of one either, for the coverage of --aa): nothing to build */
+			for (k = 0; k < 4 && q[k].x <= 0; k++)
+				;
+			if (k == 4)
+				goto built;
+			for (k = 0; k < 4 && q[k].x >= w->fr->width * PL_Q16_ONE; k++)
+				;
+			if (k == 4)
+				goto built;
 			if (w->warnock) {
 				err = add_fan(w, q, 4, &fi);
 			} else {
@@ -1544,6 +1554,7 @@ static int enter_cell(wk *w, wpatch *ps, uint32_t c)
 	}
 	if (err)
 		return err;
+built:
 	patch_line_unref(w, ps, la);
 	patch_line_unref(w, ps, la + 1);
 	return 0;
