@@ -209,12 +209,20 @@ static void test_cpt_same_ids(void)
 	CHECK(pl_file_load(&fs, &p, 1, &msg) == 0);
 	CHECK(pl_file_write_cpt(tmp("teapot.cpt"), fs.wpatch, fs.nwpatch, &msg) == 0);
 	pl_file_scene_free(&fs);
-	rc = run("%T/teapot.cpt --size 96x72 --id-out %T/c1.pgm");
+	/* the foundation's methods; a scan-line method may break a tie between two
+	** patches the other way when a control point moved by its 1-LSB rounding */
+	rc = run("%T/teapot.cpt --algo zbuffer --size 96x72 --id-out %T/c1.pgm");
 	CHECK_MSG(rc == 0, "%s", err_text);
-	rc = run("tests/data/teapot.bpt --size 96x72 --id-out %T/c2.pgm");
+	rc = run("tests/data/teapot.bpt --algo zbuffer --size 96x72 --id-out %T/c2.pgm");
 	CHECK_EQ(rc, 0);
 	d = id_diff(tmp("c1.pgm"), tmp("c2.pgm"));
-	CHECK_MSG(d == 0, "the .cpt teapot differs in %ld pixels", d);
+	CHECK_MSG(d == 0, "the .cpt teapot differs in %ld pixels (zbuffer)", d);
+	rc = run("%T/teapot.cpt --algo catmull --size 96x72 --id-out %T/c1.pgm");
+	CHECK_MSG(rc == 0, "%s", err_text);
+	rc = run("tests/data/teapot.bpt --algo catmull --size 96x72 --id-out %T/c2.pgm");
+	CHECK_EQ(rc, 0);
+	d = id_diff(tmp("c1.pgm"), tmp("c2.pgm"));
+	CHECK_MSG(d == 0, "the .cpt teapot differs in %ld pixels (catmull)", d);
 }
 
 /* The teapot in millimetres far from the origin looks the same as in metres,
