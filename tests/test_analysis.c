@@ -513,6 +513,44 @@ static void test_draft_isophote(void)
 	}
 }
 
+/* Where fixed point stops being enough: the teapot's lid knob from 0.1 units
+** above, its four top patches meeting at the apex (an edge of each collapsed to a
+** point), errors by parameter distance to the collapsed edge (printed for the
+** README). */
+static void test_degenerate_knob(void)
+{
+	static const double e[3] = { 0.02, -0.05, 3.25 }, at[3] = { 0, 0, 3.15 }, u[3] = { 0, 0, 1 };
+	model md;
+	int k;
+	if (load_model(&md, "knob", "tests/data/teapot.bpt", e, at, u)) {
+		CHECK(0);
+		return;
+	}
+	for (k = 0; k < 2; k++) {
+		pl_analysis an;
+		capture c;
+		errstats es;
+		double bins[5][2];
+		pl_analysis_default(&an, (pl_analysis_mode)curv_modes[k]);
+		an.unit_log2 = md.k;
+		cap_init(&c, W, H);
+		CHECK_EQ(render(&md.fs.scene, &md.view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c, NULL, NULL), 0);
+		measure(&md, &c, curv_modes[k], NULL, NULL, 1, &es, bins);
+		printf("  knob     %-6s own (s,t): %ld px beyond 1/64, median %.1e p95 %.1e; by distance to the "
+		       "collapsed edge: <2^-10 %.1e (%g px), <2^-8 %.1e (%g), <2^-6 %.1e (%g), <2^-4 %.1e (%g), "
+		       "beyond %.1e (%g)\n", pl_analysis_name((pl_analysis_mode)curv_modes[k]), es.n, es.med,
+		       es.p95, bins[0][0], bins[0][1], bins[1][0], bins[1][1], bins[2][0], bins[2][1], bins[3][0],
+		       bins[3][1], bins[4][0], bins[4][1]);
+		CHECK(es.n > 1000);
+		CHECK(es.med < 0.01 && es.p95 < 0.05);
+		/* within 2^-10 of the apex: the value 2^-9 out (analysis.c) */
+		CHECK(bins[0][1] > 10 && bins[0][0] < 0.05);
+		cap_free(&c);
+	}
+	pl_file_scene_free(&md.fs);
+	rc_scene_free(&md.rs);
+}
+
 /* ---- the continuity model ---------------------------------------------------------- */
 
 #define CW 480
@@ -927,6 +965,7 @@ int main(void)
 	RUN(test_arguments);
 	RUN(test_cli_pfm);
 	RUN(test_accuracy_own_st);
+	RUN(test_degenerate_knob);
 	RUN(test_draft_isophote);
 	RUN(test_accuracy_raycast);
 	for (i = 0; i < 3; i++) {

@@ -159,6 +159,7 @@ typedef struct ana_poly {
 	unsigned f;
 	int ok;                     /* 0: coefficients too large (not a scene-checked
 	                               patch): pl_patch_eval() is used instead */
+	unsigned collapsed;         /* bit e: border e (continuity.c's numbering) is one point */
 } ana_poly;
 
 enum { MAP_NONE = 0, MAP_SEQ, MAP_DIV, MAP_STEP, MAP_DRAFT };

@@ -269,6 +269,18 @@ static void poly_from(ana_poly *q, const pl_patch *p)
 	/* Horner bounds (parameters Q26): with |c| 2^f < 2^29 every partial sum of
 	** pass 1 is below 2^32 (8 |c| for the second derivative), of pass 2 below 2^35,
 	** and every product with a parameter below 2^61 */
+	/* borders collapsed to a point: 0 t = 0, 1 s = 1, 2 t = 1, 3 s = 0 */
+	q->collapsed = 0;
+	for (k = 0; k < 4; k++) {
+		int same = 1;
+		for (i = 1; i < 4; i++) {
+			const pl_vec3 *b0 = k == 0 ? &p->b[0][0] : k == 1 ? &p->b[3][0] : k == 2 ? &p->b[0][3] : &p->b[0][0];
+			const pl_vec3 *bi = k == 0 ? &p->b[i][0] : k == 1 ? &p->b[3][i] : k == 2 ? &p->b[i][3] : &p->b[0][i];
+			same &= b0->x == bi->x && b0->y == bi->y && b0->z == bi->z;
+		}
+		if (same)
+			q->collapsed |= 1u << k;
+	}
 	n = ana_bitlen64(m);
 	q->ok = n <= 28;
 	q->f = n <= 28 ? (29 - n > 14 ? 14u : 29u - n) : 0u;
@@ -660,6 +672,23 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 	pl_nvec3 nw;
 	pl_vec3 q;
 	int curv = a->mode >= PL_ANALYSIS_GAUSS && a->mode <= PL_ANALYSIS_RADIUS;
+	if (curv) {
+		/* Within 2^-9 in parameter of a border collapsed to a point the tangent
+		** across it has only ~2^11 LSB of Q16 and less (it vanishes like the
+		** distance; at 2^-10 its cross product is within 2^10 of the rounding
+		** noise): curvature is taken 2^-9 from the edge, where it is good to
+		** ~5e-4, which puts the points closer in within ~2 % of their value
+		** (measured at the lid knob, docs/analysis.md). */
+		const pl_q30 lim = PL_Q30_ONE >> 9;
+		unsigned cl;
+		if (a->poly.p != p)
+			poly_from(&a->poly, p);
+		cl = a->poly.collapsed;
+		if ((cl & 8u) && s < lim) s = lim;
+		if ((cl & 2u) && s > PL_Q30_ONE - lim) s = PL_Q30_ONE - lim;
+		if ((cl & 1u) && t < lim) t = lim;
+		if ((cl & 4u) && t > PL_Q30_ONE - lim) t = PL_Q30_ONE - lim;
+	}
 	pl_ana_eval(a, p, s, t, curv ? 2 : 1, &pt);
 	if (curv) {
 		if (curvature_value(a, &pt, cam->eye, val)) {
