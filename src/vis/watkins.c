@@ -31,7 +31,9 @@
 ** a function of the edge and the row only; depths are exact integer affine
 ** functions of the pixel. So every row is a function of the scene and the row,
 ** and interlaced output (each field its own pass, step 2) is identical to raster.
-** Two records of one geometric edge (neighbouring cells, patch borders) compute
+** Neighbouring cells of a patch share one record per common edge (the first
+** cell leaves the handle with the grid line, the second adds its face); two
+** records of one geometric edge elsewhere (patch borders, mesh faces) compute
 ** the same x, so each pixel of a shared edge is drawn exactly once.
 **
 ** Dicing as the scan goes (bounded memory): when a patch enters, a positions-only
@@ -45,8 +47,9 @@
 **
 ** Memory (all from the arena): the y order (2 bytes per primitive + 2 per row),
 ** corner normals for meshes without normals (12 bytes a corner), and the active
-** set in a pool: 48 bytes a face, 16 an edge, a patch's cell list (4 bytes a
-** cell) and its live grid lines (24 bytes a point). No frame or depth buffer.
+** set in a pool: 32 bytes a face, 16 an edge, a patch's cell list (2 bytes a
+** cell, 4 when its rows spread; room for all n^2) and its live grid lines (16 bytes a point and 4 for
+** the waiting shared edges). No frame or depth buffer.
 */
 #include "vis.h"
 
@@ -227,27 +230,21 @@ static inline int32_t row_last(const wk *w, int64_t y)
 	return (int32_t)floor_div((int64_t)sub_first(w, y) - 1, w->naa);
 }
 
-/* The smallest s such that every |v[i]| >> s <= lim. */
+/* The smallest s such that every |v[i]| >> s <= lim, for lim = 2^k - 1 (every
+** caller's): then |v| >> s <= lim iff bits(|v|) - s <= k, and the largest
+** bit length is that of the OR of the magnitudes. */
 static unsigned fit_shift(const int64_t *v, int n, int64_t lim)
 {
 	uint64_t m = 0;
-	unsigned s = 0;
+	unsigned bm, bl;
 	int i;
-	for (i = 0; i < n; i++) {
-		uint64_t a = v[i] < 0 ? (uint64_t)0 - (uint64_t)v[i] : (uint64_t)v[i];
-		if (a > m)
-			m = a;
-	}
-	/* m >> (s0 - 1) still has more bits than lim when s0 = bits(m) - bits(lim)
-	** > 0, so the answer is s0 or s0 + 1 */
-	if (m > (uint64_t)lim) {
-		unsigned bm = 64u - (unsigned)__builtin_clzll(m);
-		unsigned bl = lim > 0 ? 64u - (unsigned)__builtin_clzll((uint64_t)lim) : 0u;
-		s = bm > bl ? bm - bl : 0u;
-	}
-	while ((m >> s) > (uint64_t)lim)
-		s++;
-	return s;
+	for (i = 0; i < n; i++)
+		m |= v[i] < 0 ? (uint64_t)0 - (uint64_t)v[i] : (uint64_t)v[i];
+	if (m <= (uint64_t)lim)
+		return 0;
+	bm = 64u - (unsigned)__builtin_clzll(m);
+	bl = lim > 0 ? 64u - (unsigned)__builtin_clzll((uint64_t)lim) : 0u;
+	return bm - bl;
 }
 
 static int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
