@@ -515,6 +515,24 @@ static void test_blend_teapot(void)
 	}
 }
 
+static void test_blinn_whitted_teapot(void)
+{
+	ropts o;
+	figures f;
+	pl_stats st;
+	memset(&o, 0, sizeof o);
+	o.algo = "blinn";
+	if (measure(&teapot, &o, "blinn", &f, &st, NULL) == 0) {
+		CHECK_MSG(f.n_mean <= 2.0, "blinn: mean normal error %.4f deg", f.n_mean);
+		CHECK(f.agree_pct > 99);
+	}
+	o.algo = "whitted";
+	if (measure(&teapot, &o, "whitted", &f, &st, NULL) == 0) {
+		CHECK_MSG(f.n_mean <= 2.0, "whitted: mean normal error %.4f deg", f.n_mean);
+		CHECK(f.agree_pct > 99);
+	}
+}
+
 int main(void)
 {
 	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
@@ -525,6 +543,7 @@ int main(void)
 	RUN(test_pixel_teapot);
 	RUN(test_hybrid_teapot);
 	RUN(test_blend_teapot);
+	RUN(test_blinn_whitted_teapot);
 	ref_free(&teapot);
 	(void)SMALL;
 	return pl_test_report();

@@ -47,6 +47,8 @@ extern const pl_method pl_method_catmull_newell; /* Catmull's modified Newell: p
 extern const pl_method pl_method_hybrid;    /* 6.3: subspans by the error criterion (--tol DEG) */
 extern const pl_method pl_method_pixel;     /* 6.1: Newton to every pixel, exact normals */
 extern const pl_method pl_method_blend;     /* 6.2: Nth-order blending across spans (--blend-order) */
+extern const pl_method pl_method_blinn;     /* 5.2: Newton iteration points, key points, Phong/Gouraud */
+extern const pl_method pl_method_whitted;   /* 5.3: cubic curve net (--curves N), Phong between */
 extern const pl_method pl_method_raytrace;  /* Whitted ray tracing (3.2.1): --depth N, shadow rays */
 
 /* Shadow methods (Coviak 1981, 3.2.2 and 5.1), const objects like the methods:

@@ -11,6 +11,8 @@ static const pl_method *const methods[] = {
 	&pl_method_catmull,
 	&pl_method_pixel,
 	&pl_method_blend,
+	&pl_method_blinn,
+	&pl_method_whitted,
 	&pl_method_catmull_newell,
 	&pl_method_raytrace,        /* last: ray tracing is never a default choice */
 };

@@ -41,7 +41,8 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 
 static size_t chunk_bytes(void)
 {
-	return PS_CHUNK * (sizeof(pl_depth) + 3 * sizeof(pl_q30) + 2 * sizeof(pl_q30)) + 4 * PL_ARENA_ALIGN;
+	return PS_CHUNK * (sizeof(pl_depth) + 3 * sizeof(pl_q30) + 2 * sizeof(pl_q30) + 3 * sizeof(pl_c15)) +
+	       4 * PL_ARENA_ALIGN;
 }
 
 static int has_transparent(const pl_scene *s)
@@ -93,6 +94,11 @@ void ps_flush(psurf *ps)
 				ps->cst[2 * i + k] = ps->cst[2 * j + k];
 				ps->cst[2 * j + k] = t;
 			}
+			for (k = 0; k < 3 && ps->crgb_on; k++) {
+				pl_c15 t = ps->crgb[3 * i + k];
+				ps->crgb[3 * i + k] = ps->crgb[3 * j + k];
+				ps->crgb[3 * j + k] = t;
+			}
 		}
 		ps->cx0 -= n - 1;
 	}
@@ -102,20 +108,24 @@ void ps_flush(psurf *ps)
 	sp.x1 = ps->cx0 + n;
 	sp.id = ps->cpc->id;
 	sp.mat = &ps->fr->scene->mat[ps->cpc->mat];
-	sp.array = PL_SPAN_Z | PL_SPAN_NRM | (ps->need_st ? PL_SPAN_ST : 0u);
+	sp.array = PL_SPAN_Z | PL_SPAN_NRM | (ps->need_st ? PL_SPAN_ST : 0u) | (ps->crgb_on ? PL_SPAN_RGB : 0u);
 	sp.za = ps->cz;
 	sp.na = ps->cnrm;
 	sp.sta = ps->cst;
+	sp.rgba = ps->crgb;
 	pl_line_put(ps->fr, &sp, (unsigned)ps->cmode);
 	ps->cn = 0;
 }
 
-void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
-             pl_q30 u, pl_q30 v)
+static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+                 const pl_c15 *rgb, pl_q30 u, pl_q30 v)
 {
 	int32_t i;
 	if (x < 0 || x >= ps->fr->width)
 		return;
+	if (ps->cn && ps->crgb_on != (rgb != NULL))
+		ps_flush(ps);
+	ps->crgb_on = rgb != NULL;
 	if (ps->cn) {
 		int next = ps->cdir > 0 ? ps->cx0 + ps->cn : ps->cx0 - ps->cn;
 		if (pc != ps->cpc || ps->cn == PS_CHUNK ||
@@ -136,6 +146,23 @@ void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 
 	ps->cnrm[3 * i + 2] = n[2];
 	if (ps->need_st)
 		ps_patch_st(pc, u, v, &ps->cst[2 * i], &ps->cst[2 * i + 1]);
+	if (rgb) {
+		ps->crgb[3 * i] = rgb[0];
+		ps->crgb[3 * i + 1] = rgb[1];
+		ps->crgb[3 * i + 2] = rgb[2];
+	}
+}
+
+void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+             pl_q30 u, pl_q30 v)
+{
+	frag(ps, pc, x, z, n, NULL, u, v);
+}
+
+void ps_frag_rgb(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+                 const pl_c15 rgb[3], pl_q30 u, pl_q30 v)
+{
+	frag(ps, pc, x, z, n, rgb, u, v);
 }
 
 /* ---- the frame --------------------------------------------------------------------------- */
@@ -270,6 +297,7 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	ps.cz = (pl_depth *)(void *)sc;
 	ps.cnrm = (pl_q30 *)(void *)(sc + PS_CHUNK * sizeof(pl_depth));
 	ps.cst = ps.cnrm + 3 * PS_CHUNK;
+	ps.crgb = (pl_c15 *)(void *)(ps.cst + 2 * PS_CHUNK);
 	ps.xscr = sc + chunk_bytes();
 	ps.xscr_bytes = sb - chunk_bytes();
 	if (has_transparent(s)) {

@@ -193,6 +193,8 @@ struct psurf {
 	int cmode;                       /* PL_PUT_RESOLVE or PL_PUT_OVER */
 	pl_depth *cz;
 	pl_q30 *cnrm, *cst;
+	pl_c15 *crgb;                    /* final colours (Gouraud), when crgb_on */
+	int crgb_on;
 	/* transparent spans of the row (from the arena) */
 	struct ps_tspan *tsp;
 	uint32_t ntsp, ctsp;
@@ -217,6 +219,9 @@ size_t ps_arena_bytes(const pl_frame *fr);
 ** span (or decrease: the chunk flushes on any gap). */
 void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
              pl_q30 u, pl_q30 v);
+/* The same with a final colour (Gouraud shading: the pipeline does not shade). */
+void ps_frag_rgb(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+                 const pl_c15 rgb[3], pl_q30 u, pl_q30 v);
 /* Flushes the fragment chunk. */
 void ps_flush(psurf *ps);
 
@@ -228,6 +233,9 @@ int ps_enter_patch(psurf *ps, const pl_object *o, uint32_t q);
 ** is behind the near plane). Returns 0 or PL_YSCAN_SKIP. */
 int ps_patch_rows(const psurf *ps, const pl_patch *p, int32_t *y0, int32_t *y1);
 size_t ps_scratch_bytes(void);
+/* The roots in [0, 1] of the cubic a[0] + a[1] u + a[2] u^2 + a[3] u^3 (any int64
+** coefficients), increasing, to 2^-30. Returns their number. */
+int ps_cubic_roots(const int64_t a[4], pl_q30 roots[3]);
 void ps_free_piece(psurf *ps, uint16_t h);
 
 /* ---- psurf_row.c: the Y scan of one piece and the shared X-scan tools ---- */
@@ -258,6 +266,19 @@ int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int6
 /* Walks p (solved at p->x) to the pixel centre xc: first-order predictions of at
 ** most 16 pixels (halved on failure) and Newton. Returns 0 or -1. */
 int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order);
+/* An exact point of the span at image x: solved from p (its start), with its
+** unit normal and depth. Returns 0 or -1. */
+int ps_exact_point(psurf *ps, const ps_piece *pc, int64_t x, int side, ps_pt *p, pl_q30 n[3],
+                   pl_depth *z);
+/* The exact first point of a span at pixel centre x next to its end
+** (kind, u, v at image x xend). Returns 0 or -1. */
+int ps_span_first(psurf *ps, const ps_piece *pc, int kind, pl_q30 u, pl_q30 v, int64_t xend, int64_t x,
+                  int side, ps_pt *p);
+/* The eq. 3.4 colour of a fragment (unit normal n, either orientation, at pixel
+** x of the current row with depth z) for material m. */
+void ps_shade_at(const psurf *ps, const pl_material *m, const pl_q30 n[3], int32_t x, pl_depth z,
+                 pl_c15 rgb[3]);
+
 /* The pixel-by-pixel X scan of a span (6.1): every pixel solved by Newton and
 ** shaded from its exact normal. */
 void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp);

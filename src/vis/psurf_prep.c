@@ -1222,3 +1222,11 @@ int ps_patch_rows(const psurf *ps, const pl_patch *p, int32_t *y0, int32_t *y1)
 	*y1 = pl_px_ceil(ymax);
 	return 0;
 }
+
+int ps_cubic_roots(const int64_t a[4], pl_q30 roots[3])
+{
+	bnode stk[BSTACK];
+	int64_t b[9];
+	power_to_bern(a, 3, b);
+	return bern_roots(stk, b, 3, roots, 3);
+}

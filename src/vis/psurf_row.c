@@ -1065,3 +1065,26 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			break;
 	}
 }
+
+int ps_exact_point(psurf *ps, const ps_piece *pc, int64_t x, int side, ps_pt *p, pl_q30 n[3],
+                   pl_depth *z)
+{
+	if (ps_walk_to(ps, pc, p, x, side, 1))
+		return -1;
+	ps_normal(ps, pc, &p->f, n);
+	*z = ps_depth(ps, pc, &p->f);
+	return 0;
+}
+
+int ps_span_first(psurf *ps, const ps_piece *pc, int kind, pl_q30 u, pl_q30 v, int64_t xend, int64_t x,
+                  int side, ps_pt *p)
+{
+	p->u = u;
+	p->v = v;
+	p->x = xend;
+	if (kind == PS_END_FOLD && ps_abs64(x - xend) < 4 * PL_Q16_ONE)
+		return ps_from_fold(ps, pc, u, v, xend, x, side, 1, p);
+	pl_fpatch_eval(&pc->fp, u, v, 1, &p->f);
+	p->order = 1;
+	return ps_walk_to(ps, pc, p, x, side, 1);
+}

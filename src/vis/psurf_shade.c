@@ -118,3 +118,16 @@ void ps_shade_line(pl_frame *fr)
 		fl->lit[x] = 1;
 	}
 }
+
+void ps_shade_at(const psurf *ps, const pl_material *m, const pl_q30 n[3], int32_t x, pl_depth z,
+                 pl_c15 rgb[3])
+{
+	const pl_frame *fr = ps->fr;
+	int16_t q[3];
+	int k;
+	for (k = 0; k < 3; k++) {
+		int64_t r = pl_rshr64(n[k], 15);
+		q[k] = (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
+	}
+	pl_shade_fragment(fr, m, q, x, ps->y, z, rgb);
+}
