@@ -238,7 +238,7 @@ static int overlaps(const pl_ana *a, const ana_label *l, unsigned upto)
 	int32_t w = text_w(a, l->text);
 	for (i = 0; i < upto; i++) {
 		const ana_label *o = &a->lab[i];
-		if (o->tick >= 0 && l->x < o->x + text_w(a, o->text) + 3 * a->sc && o->x < l->x + w + 3 * a->sc)
+		if (o->tick >= 0 && l->x < o->x + text_w(a, o->text) + 6 * a->sc && o->x < l->x + w + 6 * a->sc)
 			return 1;
 	}
 	return 0;
