@@ -358,7 +358,11 @@ done
 # board's 64 KiB of SRAM; with none, the test pattern proves the SPI chain.
 verdict_oled=DIFFERS
 oled_method=
-for m in $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS pattern; do
+streaming=
+for m in $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null); do
+	case " $METHODS " in *" $m "*) streaming="$streaming $m" ;; esac
+done
+for m in $streaming $METHODS pattern; do
 	[ "$m" = pattern ] && [ "$FW_PATTERN" != 1 ] && echo "firmware: oled: no method of this build fits the lm3s6965's 64 KiB of SRAM at ${OLED_W}x$OLED_H gray4; showing the test pattern"
 	fit_and_run oled-$m oled "$m" $OLED_W $OLED_H gray4 2 run_oled -DFW_HOLD
 	r=$?
