@@ -277,6 +277,9 @@ int main(int argc, char **argv)
 	ro.dice = o.dice;
 	ro.aa = o.aa;
 	ro.band = o.band;
+	ro.tol_deg = (pl_q16)lround(o.tol_deg * PL_Q16_ONE);
+	ro.blend_order = o.blend_order;
+	ro.curves = o.curves;
 	ro.shadows = o.shadows;
 	ro.shadow_w = o.shadow_w;
 	ro.shadow_h = o.shadow_h;

@@ -384,6 +384,39 @@ static int opt_band(plr_opts *o, const char *opt, const char *a)
 	return 0;
 }
 
+static int opt_tol(plr_opts *o, const char *opt, const char *a)
+{
+	if (parse_double(opt, a, &o->tol_deg))
+		return -1;
+	if (!(o->tol_deg > 0 && o->tol_deg <= 90)) {
+		plr_error("%s: %s degrees is outside (0, 90]", opt, a);
+		return -1;
+	}
+	return 0;
+}
+
+static int opt_blend_order(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 1, 5, &v))
+		return -1;
+	if (v != 1 && v != 3 && v != 5) {
+		plr_error("%s: the order is 1, 3 or 5 (got %s)", opt, a);
+		return -1;
+	}
+	o->blend_order = (uint32_t)v;
+	return 0;
+}
+
+static int opt_curves(plr_opts *o, const char *opt, const char *a)
+{
+	unsigned long v;
+	if (parse_uint(opt, a, 1, 30, &v))
+		return -1;
+	o->curves = (uint32_t)v;
+	return 0;
+}
+
 static const char *const shade_names[] = { "default", "flat", "gouraud", "phong", "exact", NULL };
 static const char *const order_names[] = { "raster", "interlaced", "interlaced-bottom", NULL };
 static const char *const dither_names[] = { "default", "none", "ordered", "diffuse", NULL };
@@ -518,6 +551,9 @@ static const plr_option options[] = {
 	{ "--pcf", NULL, "N", "williams: N x N percentage-closer filtering (default 1 = off)", opt_pcf },
 	{ "--depth", NULL, "N", "raytrace: levels of reflected and refracted rays (default 0)", opt_depth },
 	{ "--band", NULL, "K", "warnock: subdivide bands of K lines, streamed in order (default: the whole frame)", opt_band },
+	{ "--tol", NULL, "DEG", "hybrid: bound on the normal error blending adds (default 0.1); blinn: angular increment (default 8)", opt_tol },
+	{ "--blend-order", NULL, "N", "blend, hybrid: order of the blending functions, 1|3|5 (default 3, hybrid 5)", opt_blend_order },
+	{ "--curves", NULL, "N", "whitted: interior curves per patch and direction (default 3)", opt_curves },
 	{ "--shade", NULL, "MODE", "flat|gouraud|phong|exact (default exact for patches, gouraud for polygons)", opt_shade },
 	{ "--order", NULL, "ORDER", "raster|interlaced|interlaced-bottom line order (default raster)", opt_order },
 	{ "--format", NULL, "NAME", "pixel format of the frame (default rgb888)", opt_format },

@@ -61,6 +61,8 @@ typedef struct plr_opts {
 	const pl_method *method;      /* --algo, NULL: pl_method_for_scene() */
 	uint32_t dice;                /* --dice */
 	uint32_t aa, band;            /* --aa, --band */
+	double tol_deg;               /* --tol (0: the method's default) */
+	uint32_t blend_order, curves; /* --blend-order, --curves */
 	pl_shading shading;           /* --shade */
 	pl_order order;               /* --order */
 	pl_format format;             /* --format */
