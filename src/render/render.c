@@ -129,9 +129,11 @@ static int frame_setup(pl_frame *fr, const pl_view *view)
 	fr->dither = pl_dither_resolve(fr->port->format, o->dither);
 	fr->width = view->width;
 	fr->height = view->height;
-	fr->keep_st = o->need_st || o->analysis;
-	if (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF)
+	fr->keep_st = o->need_st;
+	if (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF) {
+		fr->keep_st = 1;
 		fr->shade_patch = PL_SHADE_EXACT;   /* analysis wants (s, t) at every pixel */
+	}
 	return 0;
 }
 
