@@ -247,7 +247,7 @@ static unsigned fit_shift(const int64_t *v, int n, int64_t lim)
 	return bm - bl;
 }
 
-static int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
+static int grow_slow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
 {
 	uint32_t nc, nh;
 	if (need <= *cap)
@@ -266,6 +266,13 @@ static int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need
 	*ptr = pl_pool_ptr(&w->pool, nh);
 	*cap = nc;
 	return 0;
+}
+
+/* Room for `need` entries in the array *ptr (capacity *cap, pool block *h),
+** doubling; the usual case (room already) without a call. */
+static inline int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
+{
+	return need <= *cap ? 0 : grow_slow(w, h, ptr, cap, need);
 }
 
 /* The unit view direction at eye-space point e (towards the eye). */
