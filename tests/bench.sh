@@ -2,17 +2,23 @@
 # make bench: instructions per frame and per covered pixel (valgrind callgrind,
 # counting only inside pl_render: transform, dicing, visibility, shading, pixel
 # packing, emission into the memory port; no file parsing, no PNG writing).
-# Usage: tests/bench.sh BUILD_DIR [extra rows file]
+# The camera is the foundation's test camera (about 26,000 covered pixels of the
+# teapot at 320x240), one directional light (the default), rgb888.
+# Usage: tests/bench.sh BUILD_DIR
 set -e
 B=${1:-build}
 R=$B/bin/plrender
 command -v valgrind >/dev/null || { echo "bench: valgrind is missing (sh .ci/deps.sh)"; exit 1; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0
 row() { # scene size algo shade [extra options]
   scene=$1 size=$2 algo=$3 shade=$4; shift 4
   valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" --toggle-collect=pl_render \
     "$R" $scene --size "$size" --algo "$algo" --shade "$shade" --stats --no-progress \
-    -o "$tmp/o.ppm" "$@" >/dev/null 2>"$tmp/err" || { echo "bench: $algo failed:"; tail -3 "$tmp/err"; exit 1; }
+    --eye 0,-8,4 --at 0,0,1.2 --up 0,0,1 --fov 35 --format rgb888 \
+    -o "$tmp/o.ppm" "$@" >/dev/null 2>"$tmp/err" || {
+      printf '| %-8s | %-7s | %-10s | %-7s | %-8s | FAILED: %s |\n' "$(basename "$scene" .bpt)" "$size" "$algo" "$shade" "$*" \
+        "$(grep -E '^plrender:' "$tmp/err" | head -1)"; fails=$((fails + 1)); return 0; }
   ir=$(sed -n 's/^summary: *//p' "$tmp/cg" | awk '{print $1}')
   st=$(grep -E '^algo=' "$tmp/err" | tail -1)
   cov=$(echo "$st" | sed -E 's/.*covered=([0-9]+).*/\1/')
@@ -54,3 +60,4 @@ for algo in zbuffer watkins pixel; do
     row teapot 320x240 $algo exact --analysis $mode
   done
 done
+[ "$fails" -eq 0 ] || { echo "bench: $fails rows failed"; exit 1; }
