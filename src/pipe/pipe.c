@@ -37,6 +37,8 @@ int pl_fragline_alloc(pl_arena *a, int32_t width, int st, pl_fragline *fl)
 	fl->st = st ? pl_arena_array(a, 2 * w, sizeof *fl->st) : NULL;
 	if (!fl->depth || !fl->id || !fl->nrm || !fl->rgb || !fl->lit || (st && !fl->st))
 		return PL_ERR_NOMEM;
+	if (fl->st)   /* defined (s, t) = (0, 0) where a method writes none */
+		memset(fl->st, 0, 2 * w * sizeof *fl->st);
 	pl_fragline_clear(fl, width);
 	return 0;
 }
