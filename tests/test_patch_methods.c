@@ -533,6 +533,61 @@ static void test_blinn_whitted_teapot(void)
 	}
 }
 
+/* Every method, raster and interlaced (both field orders): the same bytes. */
+static void test_interlaced(void)
+{
+	static const char *const algos[] = { "pixel", "hybrid", "blend", "blinn", "whitted" };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240;
+	unsigned k;
+	pl_view v = teapot.view;
+	v.width = w;
+	v.height = h;
+	for (k = 0; k < sizeof algos / sizeof algos[0]; k++) {
+		size_t stride = pl_format_line_bytes(PL_FMT_RGB565, w);
+		uint8_t *a = calloc((size_t)h, stride), *b = calloc((size_t)h, stride), *c = calloc((size_t)h, stride);
+		ropts o;
+		memset(&o, 0, sizeof o);
+		o.algo = algos[k];
+		o.fmt = PL_FMT_RGB565;
+		if (!a || !b || !c) {
+			CHECK(0);
+		} else {
+			o.porder = PL_ORDER_RASTER;
+			CHECK(render(&teapot.fs.scene, &v, &o, NULL, a, NULL) == 0);
+			o.porder = PL_ORDER_INTERLACED;
+			CHECK(render(&teapot.fs.scene, &v, &o, NULL, b, NULL) == 0);
+			o.porder = PL_ORDER_INTERLACED_BOTTOM;
+			CHECK(render(&teapot.fs.scene, &v, &o, NULL, c, NULL) == 0);
+			CHECK_MSG(memcmp(a, b, (size_t)h * stride) == 0, "%s: interlaced differs from raster", algos[k]);
+			CHECK_MSG(memcmp(a, c, (size_t)h * stride) == 0, "%s: bottom-first interlaced differs", algos[k]);
+		}
+		free(a);
+		free(b);
+		free(c);
+	}
+}
+
+/* The arena: streaming, the teapot at 320x240 for the default options (no aux,
+** no (s, t)). The issue's target is 16 KiB; the peak is printed and guarded at
+** 28 KiB against regressions (the pipeline's own line buffers and fragment line
+** take about 9.6 KiB of it; see docs/hybrid.md). */
+static void test_arena(void)
+{
+	static const char *const algos[] = { "hybrid", "pixel", "blend", "blinn", "whitted" };
+	unsigned k;
+	for (k = 0; k < sizeof algos / sizeof algos[0]; k++) {
+		ropts o;
+		pl_stats st;
+		memset(&o, 0, sizeof o);
+		o.algo = algos[k];
+		memset(&st, 0, sizeof st);
+		CHECK(render(&teapot.fs.scene, &teapot.view, &o, NULL, NULL, &st) == 0);
+		printf("  arena peak %-8s %zu bytes (framebuffer %zu)\n", algos[k], st.arena_peak, st.framebuffer);
+		CHECK_EQ(st.framebuffer, 0);
+		CHECK_MSG(st.arena_peak < 28u * 1024u, "%s: arena peak %zu", algos[k], st.arena_peak);
+	}
+}
+
 int main(void)
 {
 	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
@@ -544,6 +599,8 @@ int main(void)
 	RUN(test_hybrid_teapot);
 	RUN(test_blend_teapot);
 	RUN(test_blinn_whitted_teapot);
+	RUN(test_interlaced);
+	RUN(test_arena);
 	ref_free(&teapot);
 	(void)SMALL;
 	return pl_test_report();

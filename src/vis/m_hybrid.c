@@ -610,7 +610,7 @@ static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, i
 	return zest(a, b, L, step, m) <= (int64_t)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14);
 }
 
-#define HSTACK 14
+#define HSTACK 12
 
 static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 {

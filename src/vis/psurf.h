@@ -53,13 +53,13 @@
 #define PS_MAX_EDGEP 12       /* y-monotonic edge pieces of one piece */
 #define PS_MAX_ARCS 6         /* contour curves of one piece */
 #define PS_MAX_SILP 16        /* y-monotonic contour pieces */
-#define PS_MAX_SAMP 160       /* samples on all contours of one piece */
+#define PS_MAX_SAMP 96        /* samples on all contours of one piece */
 #define PS_MAX_REG (PS_MAX_ARCS + 1)
 #define PS_MAX_SPLIT 3        /* near-plane subdivision depth */
 #define PS_MAX_PIECES 64      /* pieces of one patch (4^PS_MAX_SPLIT) */
-#define PS_CHUNK 64           /* fragments per pl_line_put */
+#define PS_CHUNK 32           /* fragments per pl_line_put */
 #define PS_MAX_ENDS 48        /* span ends of one piece on one row */
-#define PS_XSCRATCH 2304      /* scratch bytes the X scans may use beside the chunk */
+#define PS_XSCRATCH 1856      /* scratch bytes the X scans may use beside the chunk */
 
 /* Boundary coordinate of the unit square, counter-clockwise: edge e (0: t = 0,
 ** s rising; 1: s = 1, t rising; 2: t = 1, s falling; 3: s = 0, t falling) times

@@ -210,7 +210,6 @@ typedef struct bnode {
 typedef struct prep_scratch {
 	net b;                       /* the piece's net */
 	int64_t raw[9][9];           /* Bernstein net of S times C(8, a) C(8, b) */
-	int64_t nn[6][6][3];         /* P_s x P_t, degree (5, 5) */
 	bnode stk[BSTACK];
 	ps_samp samp[PS_MAX_SAMP];   /* traced contour samples */
 	ps_silp silp[PS_MAX_SILP];
@@ -412,11 +411,11 @@ static void prep_edges(psurf *ps, ps_piece *pc, prep_scratch *sc)
 ** coefficient) from the P net: S = P . (P_s x P_t), with P_s x P_t of degree
 ** (5, 5) first (exact in 64 bits from the net rounded to 24 bits, then rounded
 ** to 26 bits with one common shift). */
-static void sil_net(net b0, int64_t raw[9][9], int64_t nn[6][6][3])
+static void sil_net(net b0, int64_t raw[9][9])
 {
 	int64_t b[4][4][3], ds[3][4][3], dt[4][3][3];
 	uint64_t m = 0;
-	int i, j, k, l, c, a, bb, sh;
+	int i, j, k, l, c, a, bb, sh, pass;
 	for (i = 0; i < 4; i++)
 		for (j = 0; j < 4; j++)
 			for (c = 0; c < 3; c++)
@@ -434,11 +433,14 @@ static void sil_net(net b0, int64_t raw[9][9], int64_t nn[6][6][3])
 				if (j < 3)
 					dt[i][j][c] = b[i][j + 1][c] - b[i][j][c];
 			}
-	/* |ds|, |dt| < 2^25: each cross < 2^51, weights <= 36, at most 12 pairs */
+	/* |ds|, |dt| < 2^25: each cross < 2^51, weights <= 36, at most 12 pairs; the
+	** products are formed twice (for their common scale, then the net) rather
+	** than stored */
 	m = 0;
+	for (pass = 0; pass < 2; pass++)
 	for (a = 0; a <= 5; a++)
 		for (bb = 0; bb <= 5; bb++) {
-			int64_t *n = nn[a][bb];
+			int64_t n[3];
 			n[0] = n[1] = n[2] = 0;
 			for (i = 0; i <= 2 && i <= a; i++)
 				for (j = 0; j <= 3 && j <= bb; j++) {
@@ -454,15 +456,16 @@ static void sil_net(net b0, int64_t raw[9][9], int64_t nn[6][6][3])
 					n[1] += w * (u[2] * v[0] - u[0] * v[2]);
 					n[2] += w * (u[0] * v[1] - u[1] * v[0]);
 				}
-			m |= ps_abs64(n[0]) | ps_abs64(n[1]) | ps_abs64(n[2]);
-		}
-	sh = (int)ps_bitlen(m) - 26;
-	memset(raw, 0, 81 * sizeof(int64_t));
-	for (a = 0; a <= 5; a++)
-		for (bb = 0; bb <= 5; bb++) {
-			int64_t n[3];
+			if (pass == 0) {
+				m |= ps_abs64(n[0]) | ps_abs64(n[1]) | ps_abs64(n[2]);
+				if (a == 5 && bb == 5) {
+					sh = (int)ps_bitlen(m) - 26;
+					memset(raw, 0, 81 * sizeof(int64_t));
+				}
+				continue;
+			}
 			for (c = 0; c < 3; c++)
-				n[c] = shr_round(nn[a][bb][c], sh);
+				n[c] = shr_round(n[c], sh);
 			/* |n| <= 2^26, |b| <= 2^24: a term < 2^55.6, times 9, 36 of them */
 			for (k = 0; k <= 3; k++)
 				for (l = 0; l <= 3; l++) {
@@ -700,10 +703,10 @@ static int trace_arc(psurf *ps, const ps_piece *pc, prep_scratch *sc, int nend, 
 		}
 		sil_tangent(g, tu, tv, &ntu, &ntv);
 		xy_of(pc, &f, &x, &y);
-		/* small turns (cos > 0.94) and at most 6 pixels a step */
+		/* small turns (cos > 0.94) and at most 12 pixels a step */
 		if (h > PL_Q30_ONE / 4096 &&
 		    (pl_fsar((int64_t)ntu * tu + (int64_t)ntv * tv, 30) < (PL_Q30_ONE / 100) * 94 ||
-		     ps_abs64(x - px) > 6 * PL_Q16_ONE || ps_abs64(y - py) > 6 * PL_Q16_ONE)) {
+		     ps_abs64(x - px) > 12 * PL_Q16_ONE || ps_abs64(y - py) > 12 * PL_Q16_ONE)) {
 			h /= 2;
 			continue;
 		}
@@ -737,6 +740,14 @@ static int trace_arc(psurf *ps, const ps_piece *pc, prep_scratch *sc, int nend, 
 	}
 	DBG("trace: out of steps/samples %d %d\n", steps, *ns);
 	return -1;
+}
+
+/* Silhouette blocks come in sizes of 64-byte steps, so that the pool's free
+** lists (one per size) can give them to the next pieces. */
+static size_t sil_size(unsigned nsamp)
+{
+	size_t b = sizeof(ps_sil) + (size_t)(nsamp ? nsamp - 1 : 0) * sizeof(ps_samp);
+	return (b + 63) & ~(size_t)63;
 }
 
 /* ---- contours and regions of one piece --------------------------------------------- */
@@ -782,7 +793,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 	uint16_t ns = 0, nsilp = 0;
 	ps_sil hdr;
 	pc->sil = 0;
-	sil_net(sc->b, sc->raw, sc->nn);
+	sil_net(sc->b, sc->raw);
 	for (A = a0; A <= 8; A++)
 		for (B = 0; B <= 8; B++)
 			if ((int64_t)ps_abs64(sc->raw[A][B]) > mx)
@@ -977,9 +988,19 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 			}
 		}
 	}
+	if (narc == 0) {
+		/* an indefinite net but no contour: S has one sign (closed contours are
+		** not looked for yet); take it from the middle */
+		int sg = sil_sign_at(fp, PL_Q30_ONE / 2, PL_Q30_ONE / 2);
+		if (!sg)
+			return 1;
+		pc->sign = (int8_t)sg;
+		pc->regsign = sg > 0 ? 1 : 0;
+		return 0;
+	}
 	/* the block: header, pieces, samples */
 	{
-		size_t bytes = sizeof(ps_sil) + (size_t)(ns ? ns - 1 : 0) * sizeof(ps_samp);
+		size_t bytes = sil_size(ns);
 		uint32_t hnd = pl_pool_alloc(&ps->pool, bytes);
 		ps_sil *sl;
 		if (!hnd)
@@ -992,6 +1013,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 		memcpy(sl->samp, sc->samp, ns * sizeof(ps_samp));
 		pc->sil = (uint16_t)hnd;
 		pc->sign = 0;
+		DBG("sil block: id %u narc %d nsilp %d nsamp %d bytes %zu\n", pc->id, narc, nsilp, ns, bytes);
 	}
 	return 0;
 }
@@ -1000,7 +1022,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 
 static size_t sil_bytes(const ps_sil *sl)
 {
-	return sizeof(ps_sil) + (size_t)(sl->nsamp ? sl->nsamp - 1 : 0) * sizeof(ps_samp);
+	return sil_size(sl->nsamp);
 }
 
 void ps_free_piece(psurf *ps, uint16_t h)
