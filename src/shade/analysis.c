@@ -648,6 +648,12 @@ static pl_nvec3 to_eye(const pl_camera *c, pl_nvec3 n)
 	return r;
 }
 
+static int16_t q15_of(pl_q30 v)
+{
+	int64_t r = pl_rshr64(v, 15);
+	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
+}
+
 /* -z_e of working-space point q (Q16): the third row of the camera's rotation
 ** applied to q - eye (each term shifted by 2 first: q - eye may reach 2^32). */
 static pl_q16 eye_w(const pl_camera *c, pl_vec3 q)
@@ -664,8 +670,8 @@ static pl_q16 eye_w(const pl_camera *c, pl_vec3 q)
 ** towards the eye: n . (eye - Q) >= 0, exact in 64 bits. Returns 0 or -1 when
 ** there is no value (no normal, a normal line missing the light plane). */
 static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p,
-                   const pl_material *mat, pl_q30 s, pl_q30 t, int32_t px, int32_t py, xf *val,
-                   pl_c15 *out)
+                   const pl_material *mat, pl_q30 s, pl_q30 t, int32_t px, int32_t py, pl_depth d,
+                   xf *val, pl_c15 *out)
 {
 	const pl_camera *cam = &fr->cam;
 	pl_patch_point pt;
@@ -748,7 +754,6 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 		pl_nvec3 ne, v;
 		pl_vec3 e = { 0, 0, 0 };
 		pl_q30 u[3];
-		unsigned k;
 		int cls = pl_ana_cont_pixel(fr, a, id, &pt, eye_w(cam, q));
 		*val = xf_int(cls);
 		if (!out)
@@ -757,16 +762,18 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 			set_rgb(out, cont_rgb[cls]);
 			return 0;
 		}
-		/* the eye-space point only for point lights (and samples) */
-		for (k = 0; k < fr->shader.n; k++)
-			if (fr->shader.kind[k] == PL_LIGHT_POINT)
-				break;
-		if (k < fr->shader.n || px < 0)
-			pl_camera_to_eye(cam, q, &e);
 		ne = to_eye(cam, nw);
-		if (px >= 0)
-			v = pl_frame_view_dir(fr, px * PL_Q16_ONE + PL_Q16_ONE / 2, py * PL_Q16_ONE + PL_Q16_ONE / 2);
-		else if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
+		if (px >= 0) {
+			/* the pipeline's own shading of the exact normal (lights, shadows) */
+			int16_t m[3];
+			m[0] = q15_of(ne.x);
+			m[1] = q15_of(ne.y);
+			m[2] = q15_of(ne.z);
+			pl_shade_fragment(fr, mat, m, px, py, d, out);
+			return 0;
+		}
+		pl_camera_to_eye(cam, q, &e);
+		if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
 			v = (pl_nvec3){ 0, 0, PL_Q30_ONE };
 		else
 			v = (pl_nvec3){ u[0], u[1], u[2] };
@@ -814,11 +821,6 @@ static int analyse(const pl_frame *fr, pl_ana *a, uint32_t id, const pl_patch *p
 	return 0;
 }
 
-static int16_t q15_of(pl_q30 v)
-{
-	int64_t r = pl_rshr64(v, 15);
-	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
-}
 
 static int ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_t x, pl_depth d,
                      int16_t n15[3], pl_nvec3 *n30, pl_c15 out[3])
@@ -862,7 +864,7 @@ static int ana_shade(const pl_frame *fr, uint32_t id, const pl_q30 st[2], int32_
 		}
 		return 1;
 	}
-	a->val[a->cur][x] = analyse(fr, a, id, p, mat, st[0], st[1], x, fr->pipe.y, &val, out) == 0
+	a->val[a->cur][x] = analyse(fr, a, id, p, mat, st[0], st[1], x, fr->pipe.y, d, &val, out) == 0
 	                        ? xf_fixed(val, 32) : PL_ANALYSIS_NONE;
 	return 1;
 }
@@ -995,7 +997,7 @@ static int auto_range(pl_frame *fr, pl_ana *a)
 					    ix < 0 || iy < 0 || ix >= fr->width * PL_Q16_ONE ||
 					    iy >= fr->height * PL_Q16_ONE)
 						continue;
-					if (analyse(fr, a, 0, p, NULL, s, t, -1, 0, &val, NULL))
+					if (analyse(fr, a, 0, p, NULL, s, t, -1, 0, 0, &val, NULL))
 						continue;
 					q = pt.d[0][0];
 					b = fr->cam.eye;
