@@ -47,11 +47,24 @@ typedef struct tlight {
 
 static shscene S;
 
+/* The exact states of the last few (light, view) pairs: the shadow rays are what
+** takes the time under the sanitizers. */
+typedef struct ecache {
+	int kind;
+	double wd[3];
+	int view;
+	signed char *st;
+	double *cosv;
+} ecache;
+static ecache cache[4];
+static int view_gen, cache_next;
+
 /* The view from eye to at (world units) and its exact reference. */
 static int set_view(const double eye[3], const double at[3])
 {
 	static const double up[3] = { 0, 0, 1 };
 	clock_t t0 = clock();
+	view_gen++;
 	rc_image_free(&S.ri);
 	memset(&S.view, 0, sizeof S.view);
 	if (pl_file_point_to_working(&S.fs, eye, &S.view.eye) ||
@@ -93,6 +106,11 @@ static int setup(void)
 
 static void teardown(void)
 {
+	int i;
+	for (i = 0; i < 4; i++) {
+		free(cache[i].st);
+		free(cache[i].cosv);
+	}
 	rc_image_free(&S.ri);
 	rc_scene_free(&S.rs);
 	free(S.away);
@@ -240,23 +258,52 @@ static double agreement(const signed char *st, const uint8_t *fb, long *n_out, l
 	return n ? 100.0 * (double)(n - bad) / (double)n : 0;
 }
 
+
+static int cached_states(const tlight *l, signed char **st, double **cosv)
+{
+	int i;
+	ecache *c;
+	for (i = 0; i < 4; i++) {
+		c = &cache[i];
+		if (c->st && c->view == view_gen && c->kind == l->kind && c->wd[0] == l->wd[0] &&
+		    c->wd[1] == l->wd[1] && c->wd[2] == l->wd[2]) {
+			*st = c->st;
+			*cosv = c->cosv;
+			return 0;
+		}
+	}
+	c = &cache[cache_next++ % 4];
+	if (!c->st) {
+		c->st = (signed char *)malloc((size_t)W * H);
+		c->cosv = (double *)malloc((size_t)W * H * sizeof *c->cosv);
+		if (!c->st || !c->cosv)
+			return -1;
+	}
+	exact_states(l, c->st, c->cosv);
+	c->kind = l->kind;
+	memcpy(c->wd, l->wd, sizeof c->wd);
+	c->view = view_gen;
+	*st = c->st;
+	*cosv = c->cosv;
+	return 0;
+}
+
 static void check_method(const pl_method *m, const pl_shadows *sh, const tlight *l,
                          const char *lname, uint32_t pcf, double need)
 {
 	size_t stride = pl_format_line_bytes(PL_FMT_RGB888, W);
 	uint8_t *fb = (uint8_t *)calloc(H, stride), *fi = (uint8_t *)calloc(H, stride);
-	signed char *st = (signed char *)malloc((size_t)W * H);
-	double *cosv = (double *)malloc((size_t)W * H * sizeof *cosv), pct;
+	signed char *st = NULL;
+	double *cosv = NULL, pct;
 	pl_stats stats;
 	long n, bad, shadowed = 0;
 	int err, i;
 	char name[64];
 	clock_t t0;
-	if (!fb || !fi || !st || !cosv) {
+	if (!fb || !fi || cached_states(l, &st, &cosv)) {
 		CHECK(0);
 		goto out;
 	}
-	exact_states(l, st, cosv);
 	for (i = 0; i < W * H; i++)
 		shadowed += st[i] == 0 && cosv[i] >= 0.1;
 	t0 = clock();
@@ -282,8 +329,6 @@ static void check_method(const pl_method *m, const pl_shadows *sh, const tlight 
 out:
 	free(fb);
 	free(fi);
-	free(st);
-	free(cosv);
 }
 
 static void test_williams(void)

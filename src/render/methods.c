@@ -47,11 +47,12 @@ const pl_method *pl_method_for_scene(const pl_scene *s)
 	uint32_t k;
 	for (k = 0; s && k < s->nobj; k++)
 		need |= s->obj[k].mesh ? PL_M_MESHES : PL_M_PATCHES;
+	/* (methods that shade everything themselves, the ray tracer, are never chosen) */
 	for (i = 0; i < NMETHODS; i++)
-		if ((methods[i]->flags & need) == need)
+		if ((methods[i]->flags & need) == need && !(methods[i]->flags & PL_M_SHADES))
 			return methods[i];
 	for (i = 0; i < NMETHODS; i++)
-		if (methods[i]->flags & PL_M_MESHES)
+		if ((methods[i]->flags & PL_M_MESHES) && !(methods[i]->flags & PL_M_SHADES))
 			return methods[i];
 	return methods[0];
 }

@@ -60,8 +60,14 @@
 */
 #include "vis.h"
 
+/* Patches are split into 4^PL_RT_PATCH_LEVEL pieces once per frame; the pieces'
+** hulls are the hierarchy's leaves (memory: about 300 bytes a piece). */
+#ifndef PL_RT_PATCH_LEVEL
+#define PL_RT_PATCH_LEVEL 2
+#endif
 #define RT_MAX_LEVEL 12
 #define RT_MIN_LEVEL 1
+#define RT_NEWTON_ANY 6               /* from here Newton also on folded pieces */
 #define RT_STACK (3 * RT_MAX_LEVEL + 4)
 #define RT_EPS 64                     /* offset of secondary ray origins, Q16 (1/1024) */
 #define RT_NEWTON_TOL 3               /* residual accepted by Newton, Q16 LSB */
@@ -69,9 +75,15 @@
 #define RT_SHADOW_LAYERS 8
 
 typedef struct ritem {
-	pl_vec3 lo, hi;          /* bounds (patches: the control hull's) */
+	pl_vec3 lo, hi;          /* bounds (patch pieces: the control hull's) */
 	uint32_t obj, idx;       /* object and primitive within it */
+	uint32_t sub;            /* patches: the piece (index into rt.sub) */
 } ritem;
+
+typedef struct rsub {
+	pl_patch q;              /* the piece, working space */
+	pl_q30 s0, t0;           /* its parameter origin in the patch (side 2^-level) */
+} rsub;
 
 typedef struct rnode {
 	pl_vec3 lo, hi;
@@ -88,7 +100,7 @@ typedef struct rpiece {
 typedef struct rray {
 	pl_vec3 o;               /* origin, working space */
 	pl_nvec3 d, e1, e2;      /* direction and two unit vectors across it */
-	int64_t inv[3];          /* d per axis (0: parallel to that axis) */
+	int64_t inv[3];          /* 2^46 / d per axis (0: |d| < 2^-15, divide instead) */
 	int64_t tmin, tmax;      /* accepted distances, Q16 */
 } rray;
 
@@ -106,7 +118,9 @@ typedef struct rt {
 	uint32_t nitem, nnode;
 	pl_nvec3 **fnrm;         /* per object: face normals (meshes) or NULL */
 	rpiece *stack;
+	rsub *sub;
 	int shadows;
+	int opaque;              /* no material transmits: shadow rays stop at any hit */
 	unsigned depth;
 	pl_vec3 lpos[PL_MAX_LIGHTS];   /* point lights, working space */
 	pl_nvec3 ldir[PL_MAX_LIGHTS];  /* directional lights, working space (towards) */
@@ -117,8 +131,10 @@ typedef struct rt {
 
 static inline int64_t dot_q30(pl_nvec3 a, int64_t x, int64_t y, int64_t z)
 {
-	/* a Q30 unit vector against a vector of |components| < 2^32: < 3 * 2^62 */
-	return pl_rshr64(a.x * x, 30) + pl_rshr64(a.y * y, 30) + pl_rshr64(a.z * z, 30);
+	/* a Q30 unit vector against a vector of |components| <= 2^31 + 2^22 (scene
+	** points, pl_scene_check()'s range, less any origin): each product below
+	** 2^61.01, the sum below 2^63 */
+	return pl_rshr64(a.x * x + a.y * y + a.z * z, 30);
 }
 
 static inline int64_t abs64(int64_t v)
@@ -128,12 +144,63 @@ static inline int64_t abs64(int64_t v)
 
 static unsigned bitlen64(uint64_t v)
 {
+#if defined(__GNUC__)
+	return v ? 64u - (unsigned)__builtin_clzll(v) : 0u;
+#else
 	unsigned n = 0;
 	while (v) {
 		n++;
 		v >>= 1;
 	}
 	return n;
+#endif
+}
+
+/* Midpoint de Casteljau of one cubic (4 points, stride st) into 7 points
+** (stride st), halving by truncation: each level adds at most 1/2 LSB, which the
+** hull tests' padding covers. */
+static void mid_split(const pl_vec3 *b, int st, pl_vec3 *o, int os)
+{
+	int64_t p[4][3], q[7][3];
+	int k, c;
+	for (k = 0; k < 4; k++) {
+		p[k][0] = b[k * st].x;
+		p[k][1] = b[k * st].y;
+		p[k][2] = b[k * st].z;
+	}
+	for (c = 0; c < 3; c++) {
+		int64_t a = p[0][c] + p[1][c], m = p[1][c] + p[2][c], z = p[2][c] + p[3][c];
+		int64_t l2 = a + m, r2 = m + z;                 /* 4x */
+		q[0][c] = 8 * p[0][c];
+		q[1][c] = 4 * a;
+		q[2][c] = 2 * l2;
+		q[3][c] = l2 + r2;                              /* 8x the midpoint */
+		q[4][c] = 2 * r2;
+		q[5][c] = 4 * z;
+		q[6][c] = 8 * p[3][c];
+	}
+	for (k = 0; k < 7; k++)
+		o[k * os] = pl_vec3_make((int32_t)pl_asr64(q[k][0], 3), (int32_t)pl_asr64(q[k][1], 3),
+		                         (int32_t)pl_asr64(q[k][2], 3));
+}
+
+/* pl_patch_split4()'s pieces in the same order, by midpoints (ray space). */
+static void fast_split4(const pl_patch *p, pl_patch q[4])
+{
+	pl_vec3 g[7][7];
+	int i, j, k;
+	for (j = 0; j < 4; j++)
+		mid_split(&p->b[0][j], 4, &g[0][2 * j], 7);     /* along s: column j */
+	for (i = 0; i < 7; i++) {
+		pl_vec3 row[4];
+		for (j = 0; j < 4; j++)
+			row[j] = g[i][2 * j];
+		mid_split(row, 1, &g[i][0], 1);                 /* along t */
+	}
+	for (k = 0; k < 4; k++)
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++)
+				q[k].b[i][j] = g[i + ((k & 1) ? 3 : 0)][j + ((k & 2) ? 3 : 0)];
 }
 
 /* n / d as Q30, clamped to [-lim, lim] (lim <= 1). d != 0. */
@@ -196,8 +263,10 @@ static void ray_init(rray *r, pl_vec3 o, pl_nvec3 d, int64_t tmin, int64_t tmax)
 	c[1] = (int64_t)d.z * r->e1.x - (int64_t)d.x * r->e1.z;
 	c[2] = (int64_t)d.x * r->e1.y - (int64_t)d.y * r->e1.x;
 	r->e2 = unit64(c[0], c[1], c[2]);
-	for (k = 0; k < 3; k++)
-		r->inv[k] = k == 0 ? d.x : k == 1 ? d.y : d.z;
+	for (k = 0; k < 3; k++) {
+		int32_t dk = k == 0 ? d.x : k == 1 ? d.y : d.z;
+		r->inv[k] = (dk >= 32768 || dk <= -32768) ? ((int64_t)1 << 46) / dk : 0;
+	}
 	r->tmin = tmin;
 	r->tmax = tmax;
 }
@@ -212,15 +281,24 @@ static int64_t box_enter(const rray *r, pl_vec3 lo, pl_vec3 hi, int64_t far)
 		int64_t o = k == 0 ? r->o.x : k == 1 ? r->o.y : r->o.z;
 		int64_t l = (k == 0 ? lo.x : k == 1 ? lo.y : lo.z) - (int64_t)16 - o;
 		int64_t h = (k == 0 ? hi.x : k == 1 ? hi.y : hi.z) + (int64_t)16 - o;
-		if (!r->inv[k]) {
+		int32_t dk = k == 0 ? r->d.x : k == 1 ? r->d.y : r->d.z;
+		if (!dk) {
 			if (l > 0 || h < 0)
 				return -1;
 			continue;
 		}
 		{
-			/* distances to the two slab planes, Q16: |l| < 2^33 */
-			int64_t ta = pl_div64_round(l * ((int64_t)1 << 30), r->inv[k], NULL);
-			int64_t tb = pl_div64_round(h * ((int64_t)1 << 30), r->inv[k], NULL), lo_t, hi_t;
+			/* distances to the two slab planes, Q16 (|l| < 2^33): by the ray's
+			** reciprocal where both factors stay below 2^31, else divided */
+			int64_t ta, tb, lo_t, hi_t;
+			if (r->inv[k] && l > -((int64_t)1 << 31) && l < ((int64_t)1 << 31) &&
+			    h > -((int64_t)1 << 31) && h < ((int64_t)1 << 31)) {
+				ta = pl_asr64(l * r->inv[k], 16);
+				tb = pl_asr64(h * r->inv[k], 16);
+			} else {
+				ta = pl_div64_round(l * ((int64_t)1 << 30), dk, NULL);
+				tb = pl_div64_round(h * ((int64_t)1 << 30), dk, NULL);
+			}
 			lo_t = ta < tb ? ta : tb;
 			hi_t = ta < tb ? tb : ta;
 			lo_t -= 4;
@@ -332,12 +410,15 @@ static int one_to_one(const pl_patch *q)
 	return pos + neg > 0;
 }
 
-/* Newton on (u, v)(s, t) = 0 from (*s, *t); the root's distance in *th. */
-static int newton(const pl_patch *p, const rray *r, pl_q30 *ps, pl_q30 *pt, int64_t *th)
+/* Newton on (u, v)(s, t) = 0 from (*s, *t), staying within [lo, hi]^2 (the
+** piece widened by its size: a root of this piece is near); the root's distance
+** in *th. */
+static int newton(const pl_patch *p, const rray *r, pl_q30 *ps, pl_q30 *pt, int64_t *th,
+                  pl_q30 slo, pl_q30 shi, pl_q30 tlo, pl_q30 thi)
 {
 	pl_q30 s = *ps, t = *pt;
 	int it;
-	for (it = 0; it < 12; it++) {
+	for (it = 0; it < 8; it++) {
 		pl_patch_point q;
 		int64_t dq[3], f0, f1, j00, j01, j10, j11, det, ns, nt;
 		pl_patch_eval(p, s, t, 1, &q);
@@ -367,8 +448,7 @@ static int newton(const pl_patch *p, const rray *r, pl_q30 *ps, pl_q30 *pt, int6
 			return 0;
 		s += ratio_q30(ns, det, PL_Q30_ONE / 4);
 		t += ratio_q30(nt, det, PL_Q30_ONE / 4);
-		if (s < -(PL_Q30_ONE / 8) || s > PL_Q30_ONE + PL_Q30_ONE / 8 ||
-		    t < -(PL_Q30_ONE / 8) || t > PL_Q30_ONE + PL_Q30_ONE / 8)
+		if (s < slo || s > shi || t < tlo || t > thi)
 			return 0;
 		s = s < 0 ? 0 : s > PL_Q30_ONE ? PL_Q30_ONE : s;
 		t = t < 0 ? 0 : t > PL_Q30_ONE ? PL_Q30_ONE : t;
@@ -376,23 +456,26 @@ static int newton(const pl_patch *p, const rray *r, pl_q30 *ps, pl_q30 *pt, int6
 	return 0;
 }
 
-static void patch_hit(const rt *x, const rray *r, uint32_t o, uint32_t idx, rhit *best)
+static void patch_hit(const rt *x, const rray *r, uint32_t o, uint32_t idx, uint32_t sub,
+                      rhit *best)
 {
 	const pl_patch *p = &x->fr->scene->obj[o].patches->patch[idx];
+	const rsub *sb = &x->sub[sub];
 	rpiece *st = x->stack;
 	int sp = 1, i, j;
 	for (i = 0; i < 4; i++)
 		for (j = 0; j < 4; j++) {
 			int64_t dq[3];
-			dq[0] = (int64_t)p->b[i][j].x - r->o.x;
-			dq[1] = (int64_t)p->b[i][j].y - r->o.y;
-			dq[2] = (int64_t)p->b[i][j].z - r->o.z;
+			dq[0] = (int64_t)sb->q.b[i][j].x - r->o.x;
+			dq[1] = (int64_t)sb->q.b[i][j].y - r->o.y;
+			dq[2] = (int64_t)sb->q.b[i][j].z - r->o.z;
 			st[0].q.b[i][j] = pl_vec3_make(pl_sat32(dot_q30(r->e1, dq[0], dq[1], dq[2]), NULL),
 			                               pl_sat32(dot_q30(r->e2, dq[0], dq[1], dq[2]), NULL),
 			                               pl_sat32(dot_q30(r->d, dq[0], dq[1], dq[2]), NULL));
 		}
-	st[0].s0 = st[0].t0 = 0;
-	st[0].level = 0;
+	st[0].s0 = sb->s0;
+	st[0].t0 = sb->t0;
+	st[0].level = PL_RT_PATCH_LEVEL;
 	while (sp > 0) {
 		rpiece *pc = &st[--sp];
 		int64_t umin = INT64_MAX, umax = INT64_MIN, vmin = INT64_MAX, vmax = INT64_MIN;
@@ -411,10 +494,12 @@ static void patch_hit(const rt *x, const rray *r, uint32_t o, uint32_t idx, rhit
 		if (umin > pad || umax < -pad || vmin > pad || vmax < -pad ||
 		    wmax < r->tmin - pad || wmin > best->t + pad)
 			continue;
-		if ((pc->level >= RT_MIN_LEVEL && one_to_one(&pc->q)) || pc->level >= RT_MAX_LEVEL) {
+		if (pc->level >= RT_NEWTON_ANY || (pc->level >= RT_MIN_LEVEL && one_to_one(&pc->q))) {
 			pl_q30 s = pc->s0 + h / 2, t = pc->t0 + h / 2;
 			int64_t th;
-			if (newton(p, r, &s, &t, &th)) {
+			if (newton(p, r, &s, &t, &th, pc->s0 - h - PL_Q30_ONE / 64,
+			           pc->s0 + 2 * h + PL_Q30_ONE / 64, pc->t0 - h - PL_Q30_ONE / 64,
+			           pc->t0 + 2 * h + PL_Q30_ONE / 64)) {
 				if (th > r->tmin && th < best->t) {
 					best->t = th;
 					best->id = x->fr->scene->obj[o].id_base + 1 + idx;
@@ -448,7 +533,7 @@ static void patch_hit(const rt *x, const rray *r, uint32_t o, uint32_t idx, rhit
 			int64_t wk[4];
 			int order[4], a, b;
 			pl_q30 hh = h / 2;
-			pl_patch_split4(&q.q, part);
+			fast_split4(&q.q, part);
 			for (k = 0; k < 4; k++) {
 				int64_t m = INT64_MAX;
 				for (a = 0; a < 16; a++)
@@ -483,44 +568,63 @@ static void item_hit(const rt *x, const rray *r, const ritem *it, rhit *best)
 	if (x->fr->scene->obj[it->obj].mesh)
 		face_hit(x, r, it->obj, it->idx, best);
 	else
-		patch_hit(x, r, it->obj, it->idx, best);
+		patch_hit(x, r, it->obj, it->idx, it->sub, best);
 }
 
-/* Nearest hit of the ray (best->t starts at r->tmax). */
-static void nearest(rt *x, const rray *r, rhit *best)
+/* Nearest hit of the ray (best->t starts at r->tmax); with `any`, the first
+** one found. */
+static void search(rt *x, const rray *r, rhit *best, int any)
 {
+	/* nodes to visit with their entry distance (tested once, when their parent
+	** is opened; skipped when a nearer hit has been found since) */
 	uint32_t stack[64];
+	int64_t enter[64];
 	int sp = 0;
 	best->t = r->tmax;
 	best->id = 0;
 	x->rays++;
-	if (!x->nnode)
+	if (!x->nnode || box_enter(r, x->node[0].lo, x->node[0].hi, best->t) < 0)
 		return;
-	stack[sp++] = 0;
+	stack[sp] = 0;
+	enter[sp++] = 0;
 	while (sp > 0) {
-		const rnode *nd = &x->node[stack[--sp]];
-		if (box_enter(r, nd->lo, nd->hi, best->t) < 0)
+		const rnode *nd;
+		--sp;
+		if (enter[sp] > best->t)
 			continue;
+		nd = &x->node[stack[sp]];
 		if (nd->n) {
 			uint32_t k;
 			for (k = 0; k < nd->n; k++)
 				item_hit(x, r, &x->item[nd->a + k], best);
+			if (any && best->id)
+				return;
 		} else {
 			uint32_t l = (uint32_t)(nd - x->node) + 1, rr = nd->a;
 			int64_t tl = box_enter(r, x->node[l].lo, x->node[l].hi, best->t);
 			int64_t tr = box_enter(r, x->node[rr].lo, x->node[rr].hi, best->t);
-			if (sp > 62)
-				sp = 62;      /* cannot happen: the tree is at most 40 deep */
+			if (sp > 61)
+				continue;     /* cannot happen: the tree is at most 2 log2(n) + 2 deep */
 			if (tl >= 0 && tr >= 0) {
-				stack[sp++] = tl <= tr ? rr : l;   /* the nearer one on top */
-				stack[sp++] = tl <= tr ? l : rr;
+				int near_l = tl <= tr;
+				stack[sp] = near_l ? rr : l;   /* the nearer one on top */
+				enter[sp++] = near_l ? tr : tl;
+				stack[sp] = near_l ? l : rr;
+				enter[sp++] = near_l ? tl : tr;
 			} else if (tl >= 0) {
-				stack[sp++] = l;
+				stack[sp] = l;
+				enter[sp++] = tl;
 			} else if (tr >= 0) {
-				stack[sp++] = rr;
+				stack[sp] = rr;
+				enter[sp++] = tr;
 			}
 		}
 	}
+}
+
+static void nearest(rt *x, const rray *r, rhit *best)
+{
+	search(x, r, best, 0);
 }
 
 static int64_t item_key(const ritem *it, int axis)
@@ -670,7 +774,7 @@ static pl_q30 light_vis(rt *x, unsigned i, pl_vec3 p, pl_nvec3 n)
 		rhit h;
 		const pl_material *m;
 		ray_init(&r, o, l, 0, dist);
-		nearest(x, &r, &h);
+		search(x, &r, &h, x->opaque);
 		if (!h.id)
 			return (pl_q30)vis;
 		m = mat_of(x, h.obj, h.idx);
@@ -787,10 +891,20 @@ static void trace(rt *x, const rray *r, unsigned depth, int inside, int64_t weig
 
 /* ---- the method ---- */
 
+/* Leaves of the hierarchy: mesh faces and patch pieces. */
+static uint32_t items_of(const pl_scene *sc)
+{
+	uint32_t k, n = 0;
+	for (k = 0; k < sc->nobj; k++)
+		n += sc->obj[k].mesh ? sc->obj[k].mesh->nface
+		                     : sc->obj[k].patches->n << (2 * PL_RT_PATCH_LEVEL);
+	return n;
+}
+
 static int rt_setup(rt *x, pl_frame *fr)
 {
 	const pl_scene *sc = fr->scene;
-	uint32_t k, f, n = 0;
+	uint32_t k, f, n = 0, ns = 0;
 	unsigned i;
 	memset(x, 0, sizeof *x);
 	x->fr = fr;
@@ -802,12 +916,14 @@ static int rt_setup(rt *x, pl_frame *fr)
 		else
 			x->lpos[i] = pl_camera_from_eye(&fr->cam, fr->shader.pos[i]);
 	}
-	x->nitem = pl_scene_prims(sc);
+	x->nitem = items_of(sc);
+	x->opaque = 1;
+	x->sub = pl_arena_array(fr->arena, x->nitem ? x->nitem : 1, sizeof *x->sub);
 	x->item = pl_arena_array(fr->arena, x->nitem ? x->nitem : 1, sizeof *x->item);
 	x->node = pl_arena_array(fr->arena, x->nitem ? 2 * (size_t)x->nitem : 1, sizeof *x->node);
 	x->fnrm = pl_arena_array(fr->arena, sc->nobj ? sc->nobj : 1, sizeof *x->fnrm);
 	x->stack = pl_arena_array(fr->arena, RT_STACK, sizeof *x->stack);
-	if (!x->item || !x->node || !x->fnrm || !x->stack)
+	if (!x->item || !x->node || !x->fnrm || !x->stack || !x->sub)
 		return PL_ERR_NOMEM;
 	for (k = 0; k < sc->nobj; k++) {
 		const pl_object *o = &sc->obj[k];
@@ -828,12 +944,42 @@ static int rt_setup(rt *x, pl_frame *fr)
 			}
 		} else {
 			for (f = 0; f < o->patches->n; f++) {
-				ritem *it = &x->item[n++];
-				it->obj = k;
-				it->idx = f;
-				pl_patch_bounds(&o->patches->patch[f], &it->lo, &it->hi);
+				/* 4^L pieces by repeated halving, each with its parameter origin */
+				uint32_t first = ns, c, lev;
+				x->sub[ns].q = o->patches->patch[f];
+				x->sub[ns].s0 = x->sub[ns].t0 = 0;
+				ns++;
+				for (lev = 0; lev < PL_RT_PATCH_LEVEL; lev++) {
+					uint32_t cnt = ns - first, e;
+					pl_q30 hh = (pl_q30)(PL_Q30_ONE >> (lev + 1));
+					for (e = cnt; e-- > 0;) {
+						rsub par = x->sub[first + e];
+						pl_patch part[4];
+						int q;
+						pl_patch_split4(&par.q, part);
+						for (q = 0; q < 4; q++) {
+							rsub *d = &x->sub[first + 4 * e + (uint32_t)q];
+							d->q = part[q];
+							d->s0 = par.s0 + ((q & 1) ? hh : 0);
+							d->t0 = par.t0 + ((q & 2) ? hh : 0);
+						}
+					}
+					ns = first + 4 * cnt;
+				}
+				for (c = first; c < ns; c++) {
+					ritem *it = &x->item[n++];
+					it->obj = k;
+					it->idx = f;
+					it->sub = c;
+					pl_patch_bounds(&x->sub[c].q, &it->lo, &it->hi);
+				}
 			}
 		}
+		for (f = 0; f < (o->mesh ? o->mesh->nface : 0); f++)
+			x->opaque &= mat_of(x, k, f)->transmit == 0;
+		if (o->patches)
+			for (f = 0; f < o->patches->n; f++)
+				x->opaque &= mat_of(x, k, f)->transmit == 0;
 	}
 	x->nitem = n;
 	build(x);
@@ -932,9 +1078,10 @@ static int raytrace_render(pl_frame *fr)
 static size_t raytrace_arena_bytes(const pl_frame *fr)
 {
 	const pl_scene *sc = fr->scene;
-	size_t n = pl_scene_prims(sc) + 1, b, w = (size_t)fr->width;
+	size_t n = (size_t)items_of(sc) + 1, b, w = (size_t)fr->width;
 	uint32_t k;
-	b = n * sizeof(ritem) + 2 * n * sizeof(rnode) + (sc->nobj + 1) * sizeof(pl_nvec3 *) +
+	b = n * (sizeof(ritem) + sizeof(rsub)) + 2 * n * sizeof(rnode) +
+	    (sc->nobj + 1) * sizeof(pl_nvec3 *) +
 	    RT_STACK * sizeof(rpiece) + 8 * PL_ARENA_ALIGN;
 	for (k = 0; k < sc->nobj; k++)
 		if (sc->obj[k].mesh)
