@@ -7,11 +7,14 @@
 **   err = pl_render(&scene, &view, &opts, &port, &arena, &stats);
 **
 ** Every patch pixel is computed from the exact surface at the pixel's (s, t) (the
-** methods keep (s, t) per pixel when analysis is on): the derivatives of
-** pl_patch_eval() up to order 2, the unit normal of pl_patch_point_normal() turned
-** towards the viewer, the first fundamental form E = Qs.Qs, F = Qs.Qt, G = Qt.Qt
-** and the second L = n.Qss, M = n.Qst, N = n.Qtt. Polygons keep their ordinary
-** shading (their value is PL_ANALYSIS_NONE).
+** methods keep (s, t) per pixel when analysis is on): the derivatives up to order
+** 2 (the Q16.16 values pl_patch_eval() gives), the unit normal (Qs x Qt, or
+** pl_patch_point_normal()'s limit where that vanishes) turned towards the viewer,
+** the first fundamental form E = Qs.Qs, F = Qs.Qt, G = Qt.Qt and the second
+** L = n.Qss, M = n.Qst, N = n.Qtt. Within 2^-9 in parameter of an edge collapsed
+** to a point the curvature modes take the value 2^-9 out (the Q16 tangent across
+** the edge is rounding noise closer in). Polygons keep their ordinary shading
+** (their value is PL_ANALYSIS_NONE).
 **
 ** | mode        | raw value (world units)                           | picture              |
 ** |-------------|---------------------------------------------------|----------------------|
@@ -31,8 +34,9 @@
 ** the viewer (a sphere seen from outside has H = -1/R), > 0 where it is hollow.
 ** Zebra: light lines at infinity along `lines` (eye space by default: horizontal
 ** in the picture), stripes of `stripe` degrees in the angle of the reflected view
-** vector about them: a stripe jumps where the surface has a position gap, kinks
-** where the normal jumps (G1 fails), and bends smoothly only across G2 borders.
+** vector about them: the stripes jump where the normal jumps (a G0-only border),
+** kink where only the curvature jumps (G1), and stay smooth across G2 borders (a
+** pure position gap with equal normals does not show; continuity does).
 ** Highlight: linear lights along `lines`, `stripe` apart, in the plane facing the
 ** first light at twice the scene's radius from its centre.
 **

@@ -235,36 +235,41 @@ int64_t pl_ana_atan2(int64_t y, int64_t x)
 
 /* ---- evaluation ------------------------------------------------------------------- */
 
-static const int32_t bez_pow[4][4] = {   /* power coefficient k of B_i: [k][i] */
-	{ 1, 0, 0, 0 }, { -3, 3, 0, 0 }, { 3, -6, 3, 0 }, { -1, 3, -3, 1 }
-};
+/* Power coefficients of the Bezier cubic with control values b (exact):
+** B(u) = b0 + 3 (b1 - b0) u + 3 (b0 - 2 b1 + b2) u^2 + (b3 - b0 + 3 (b1 - b2)) u^3. */
+static inline void to_power(int64_t b0, int64_t b1, int64_t b2, int64_t b3, int64_t c[4])
+{
+	c[0] = b0;
+	c[1] = 3 * (b1 - b0);
+	c[2] = 3 * (b0 - 2 * b1 + b2);
+	c[3] = b3 - b0 + 3 * (b1 - b2);
+}
 
 static void poly_from(ana_poly *q, const pl_patch *p)
 {
-	int64_t t[4][4];
+	int64_t t[4][4], c[4];
 	uint64_t m = 0;
-	int k, i, j, a;
+	int k, i, j;
 	unsigned n;
 	q->p = p;
 	for (k = 0; k < 3; k++) {
-		/* t = B M^T (along t), then c = M t (along s): exact, |c| < 144 * 2^31 */
-		for (i = 0; i < 4; i++)
-			for (j = 0; j < 4; j++) {
-				int64_t v = 0;
-				for (a = 0; a < 4; a++) {
-					const pl_vec3 *b = &p->b[i][a];
-					v += (int64_t)bez_pow[j][a] * (k == 0 ? b->x : k == 1 ? b->y : b->z);
-				}
-				t[i][j] = v;
+		/* along t per row, then along s per power of t: exact, |c| < 64 * 2^31 */
+		for (i = 0; i < 4; i++) {
+			const pl_vec3 *b = p->b[i];
+			if (k == 0)
+				to_power(b[0].x, b[1].x, b[2].x, b[3].x, t[i]);
+			else if (k == 1)
+				to_power(b[0].y, b[1].y, b[2].y, b[3].y, t[i]);
+			else
+				to_power(b[0].z, b[1].z, b[2].z, b[3].z, t[i]);
+		}
+		for (j = 0; j < 4; j++) {
+			to_power(t[0][j], t[1][j], t[2][j], t[3][j], c);
+			for (i = 0; i < 4; i++) {
+				q->c[k][i][j] = c[i];
+				m |= c[i] < 0 ? (uint64_t)0 - (uint64_t)c[i] : (uint64_t)c[i];
 			}
-		for (i = 0; i < 4; i++)
-			for (j = 0; j < 4; j++) {
-				int64_t v = 0;
-				for (a = 0; a < 4; a++)
-					v += (int64_t)bez_pow[i][a] * t[a][j];
-				q->c[k][i][j] = v;
-				m |= v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-			}
+		}
 	}
 	/* Horner bounds (parameters Q26): with |c| 2^f < 2^29 every partial sum of
 	** pass 1 is below 2^32 (8 |c| for the second derivative), of pass 2 below 2^35,
