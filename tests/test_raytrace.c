@@ -22,6 +22,7 @@
 #include <string.h>
 #include <math.h>
 #include <time.h>
+#include <sys/wait.h>
 #include "pltest.h"
 #include "patchline.h"
 #include "patchline/mem.h"
@@ -392,11 +393,62 @@ static void test_order(void)
 	pl_file_scene_free(&fs);
 }
 
+/* ---- the command line ---- */
+
+/* Runs $PL_BIN/plrender (default build/bin) with args; its exit status. */
+static int plrender(const char *args)
+{
+	const char *bin = getenv("PL_BIN");
+	char cmd[1024];
+	int st;
+	snprintf(cmd, sizeof cmd, "%s/plrender %s >/dev/null 2>/tmp/pl_rt_cli.txt",
+	         bin && *bin ? bin : "build/bin", args);
+	st = system(cmd);
+	return st != -1 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void test_cli(void)
+{
+	const char *bin = getenv("PL_BIN");
+	char path[512];
+	FILE *f;
+	snprintf(path, sizeof path, "%s/plrender", bin && *bin ? bin : "build/bin");
+	f = fopen(path, "rb");
+	if (!f) {
+		printf("  cli: %s not built, skipped\n", path);
+		return;
+	}
+	fclose(f);
+	/* every new option, through to a picture */
+	CHECK_EQ(plrender("tests/data/teapot.bpt tests/data/checker.obj --size 48x36 --algo raytrace "
+	                  "--depth 2 --shadows volume --material 0.2,0.2,0.2,0.5,40,0.5,0.3,1.4 "
+	                  "--reflect 0.1 --ior 1.3 --id-out /tmp/pl_rt_cli.pgm -o /tmp/pl_rt_cli.png"), 0);
+	CHECK_EQ(plrender("tests/data/teapot.bpt tests/data/floor.obj --size 48x36 --shadows williams "
+	                  "--shadow-map 128x96 --shadow-bias 0.01 --pcf 3 -o /tmp/pl_rt_cli.png"), 0);
+	CHECK_EQ(plrender("tests/data/teapot.bpt tests/data/floor.obj --size 48x36 --algo zbuffer "
+	                  "--shadows volume --point-light -6,-3,8 -o /tmp/pl_rt_cli.png"), 0);
+	CHECK_EQ(plrender("--size 48x36 --shadows none -o /tmp/pl_rt_cli.png"), 0);
+	/* bad values are usage errors */
+	CHECK_EQ(plrender("--shadows soft"), 2);
+	CHECK_EQ(plrender("--shadow-map 0x4"), 2);
+	CHECK_EQ(plrender("--shadow-bias -1"), 2);
+	CHECK_EQ(plrender("--pcf 16"), 2);
+	CHECK_EQ(plrender("--depth 17"), 2);
+	CHECK_EQ(plrender("--reflect 1.5"), 2);
+	CHECK_EQ(plrender("--ior 0.5"), 2);
+	CHECK_EQ(plrender("--material 1,1,1,0,1,0,0,0.5"), 2);
+	CHECK_EQ(plrender("--algo nosuch"), 2);
+	remove("/tmp/pl_rt_cli.png");
+	remove("/tmp/pl_rt_cli.pgm");
+	remove("/tmp/pl_rt_cli.txt");
+}
+
 int main(void)
 {
 	RUN(test_ids);
 	RUN(test_mirror);
 	RUN(test_prism);
 	RUN(test_order);
+	RUN(test_cli);
 	return pl_test_report();
 }
