@@ -11,8 +11,9 @@
 ** Relative error |v - v_exact| / |v_exact|; pixels within 1/64 in parameter of an
 ** edge collapsed to a point (the lid knob, the bottoms) are left out (the figures
 ** there are printed by distance, see docs/analysis.md). Asserted for (a): median
-** < 1 %, 95th percentile < 5 %; (b) is asserted for catmull (its (s, t) is the
-** centre of a sub-pixel piece) and printed for the z-buffer (dice 8: (s, t)
+** < 1 %, 95th percentile < 5 %; (b) is asserted for the per-pixel method `pixel`
+** (when the build has it: its (s, t) solves for the pixel centre) and printed for
+** Catmull (the centre of a sub-pixel piece) and the z-buffer (dice 8: (s, t)
 ** interpolated over a cell).
 **
 ** Also: draft angle and n.L (absolute errors), zebra angle, the raw values of
