@@ -213,6 +213,10 @@ static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *
 			e->n[k] = (int32_t)clamp64(nf[0][k] * PL_Q30_ONE / r, PL_Q30_ONE);
 			q[k] = n1[k] / r;                 /* n' / |n|, Q30 / px */
 			q2[k] = n2[k] / r;                /* n'' / |n|, Q30 / px^2 */
+			/* beyond a radian a pixel the estimate only says "tiny subspans";
+			** the bound keeps the products below in 64 bits */
+			q[k] = q[k] > PL_Q30_ONE ? PL_Q30_ONE : q[k] < -PL_Q30_ONE ? -PL_Q30_ONE : q[k];
+			q2[k] = q2[k] > PL_Q30_ONE ? PL_Q30_ONE : q2[k] < -PL_Q30_ONE ? -PL_Q30_ONE : q2[k];
 		}
 		/* N' = q - N (N . q); N'' = q2 - 2 N' (N . q) - N (|q|^2 - (N . q)^2 + N . q2) */
 		aa = pl_fsar(e->n[0] * q[0] + e->n[1] * q[1] + e->n[2] * q[2], 30);
@@ -323,18 +327,41 @@ static void predict(const endd *e, int64_t x, ps_pt *p)
 ** fraction tau (Q30) of its length: f0, f1 its values, d0, d1, e0, e1 its first and
 ** second derivatives times the length l and l^2 (see blend_setup for the
 ** coefficients). |values| < 2^33. */
+/* r * tau / 2^30 (tau Q30, |tau| <= 1) without a 64-bit overflow for any r */
+static int64_t mul_tau(int64_t r, int32_t tau)
+{
+	int64_t hi, lo;
+	r = r > ((int64_t)1 << 62) ? (int64_t)1 << 62 : r < -((int64_t)1 << 62) ? -((int64_t)1 << 62) : r;
+	hi = pl_asr64(r, 30);
+	lo = r - hi * PL_Q30_ONE;            /* 0 <= lo < 2^30 */
+	return hi * tau + pl_asr64(lo * tau, 30);
+}
+
+static int64_t clamp40(int64_t v)
+{
+	const int64_t m = (int64_t)1 << 40;
+	return v > m ? m : v < -m ? -m : v;
+}
+
 static int64_t herm5(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t e0, int64_t e1, int32_t tau)
 {
-	int64_t D = f1 - f0;
+	int64_t D;
+	f0 = clamp40(f0);
+	f1 = clamp40(f1);
+	d0 = clamp40(d0);
+	d1 = clamp40(d1);
+	e0 = clamp40(e0);
+	e1 = clamp40(e1);
+	D = f1 - f0;
 	int64_t a5 = (12 * D - 6 * d0 - 6 * d1 - e0 + e1) / 2;
 	int64_t a4 = (-30 * D + 16 * d0 + 14 * d1 + 3 * e0 - 2 * e1) / 2;
 	int64_t a3 = (20 * D - 12 * d0 - 8 * d1 - 3 * e0 + e1) / 2;
 	int64_t r = a5;
-	r = pl_fsar(r * tau, 30) + a4;
-	r = pl_fsar(r * tau, 30) + a3;
-	r = pl_fsar(r * tau, 30) + e0 / 2;
-	r = pl_fsar(r * tau, 30) + d0;
-	return pl_fsar(r * tau, 30) + f0;
+	r = mul_tau(r, tau) + a4;
+	r = mul_tau(r, tau) + a3;
+	r = mul_tau(r, tau) + e0 / 2;
+	r = mul_tau(r, tau) + d0;
+	return mul_tau(r, tau) + f0;
 }
 
 /* The point at pixel offset k of a subspan a..b (L pixels along step) predicted
@@ -374,6 +401,9 @@ static void blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t 
 	int64_t D = f1 - f0, b[6], l2 = (int64_t)L * L, l3 = l2 * L, l4 = l3 * L, l5 = l4 * L;
 	int64_t one = (int64_t)1 << fb, lim1 = ((int64_t)1 << 33) / L, lim2 = ((int64_t)1 << 33) / l2;
 	int k;
+	f0 = clamp64(f0, (int64_t)1 << 32);   /* the sums below stay inside 64 bits */
+	f1 = clamp64(f1, (int64_t)1 << 32);
+	D = f1 - f0;
 	d0 = clamp64(d0, lim1);
 	d1 = clamp64(d1, lim1);
 	e0 = clamp64(e0, lim2);
@@ -399,6 +429,8 @@ static void blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t 
 		b[4] = ((-30 * D + (16 * d0 + 14 * d1) * L) * h + (3 * e0 - 2 * e1) * l2 * h) / l4;
 		b[5] = ((12 * D - (6 * d0 + 6 * d1) * L) * h - (e0 - e1) * l2 * h) / l5;
 	}
+	for (k = 1; k < 6; k++)
+		b[k] = clamp64(b[k], (int64_t)1 << 54);   /* 240 b[5] + 24 b[4] must fit */
 	/* forward differences at i = 0 (Stirling numbers of the second kind) */
 	acc[0] = b[0];
 	acc[1] = b[1] + b[2] + b[3] + b[4] + b[5];
@@ -411,8 +443,12 @@ static void blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t 
 static inline void blend_step(int64_t acc[6], unsigned n)
 {
 	unsigned k;
-	for (k = 0; k < n; k++)
-		acc[k] += acc[k + 1];
+	for (k = 0; k < n; k++) {
+		/* saturating: a runaway difference table stays defined */
+		int64_t a = acc[k], b = acc[k + 1];
+		acc[k] = (b > 0 && a > INT64_MAX - b) ? INT64_MAX :
+		         (b < 0 && a < INT64_MIN - b) ? INT64_MIN : a + b;
+	}
 }
 
 /* |v| of a 3-vector (Q30), approximately (within 4 %) and cheaply. */
@@ -481,8 +517,12 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 			n[2] = a->n[2];
 		} else {
 			int64_t m[3];
-			for (k = 0; k < 3; k++)
+			for (k = 0; k < 3; k++) {
 				m[k] = pl_fsar(an[k][0], FB);
+				/* a runaway blend stays in range (the squares below fit 64 bits) */
+				m[k] = m[k] > ((int64_t)3 << 29) ? (int64_t)3 << 29 :
+				       m[k] < -((int64_t)3 << 29) ? -((int64_t)3 << 29) : m[k];
+			}
 			/* renormalise: one Newton step of 1 / sqrt from 1 (|m| ~ 1) */
 			s2 = pl_fsar(m[0] * m[0] + m[1] * m[1] + m[2] * m[2], 30);
 			if (s2 > PL_Q30_ONE / 2 && s2 < 2 * (int64_t)PL_Q30_ONE) {

@@ -5,6 +5,8 @@
 #include "psurf.h"
 #ifdef PS_DEBUG
 #include <stdio.h>
+extern char *getenv(const char *);
+extern int atoi(const char *);
 #define DBG(...) fprintf(stderr, __VA_ARGS__)
 #else
 #define DBG(...) ((void)0)
@@ -934,9 +936,20 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 		if (cur != 0)
 			{ DBG("prep_sil fail line %d\n", __LINE__); return 1; }
 		hdr.narc = (uint16_t)narc;
+#ifdef PS_DEBUG
+		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID"))) {
+			for (k = 0; k < nend; k++)
+				DBG("sil end %d: edge %u beta %lld uv %lld %lld arc %d rl %d\n", k, sc->end_beta[k] / PS_BETA_EDGE,
+				    (long long)(sc->end_beta[k] % PS_BETA_EDGE) * 10000 / PS_BETA_EDGE, (long long)sc->end_u[k] * 10000 / PL_Q30_ONE,
+				    (long long)sc->end_v[k] * 10000 / PL_Q30_ONE, sc->end_arc[k], hdr.rl[k + 1]);
+			DBG("orient %d lev %d s0 %d t0 %d\n", pc->orient, pc->lev, pc->s0, pc->t0);
+		}
+#endif
 		/* signs: region 0 from a boundary point in it, the others alternate */
 		{
-			uint64_t lo = sc->end_beta[nend - 1], hi = (uint64_t)sc->end_beta[0] + 4u * PS_BETA_EDGE;
+			/* without contour ends on the border the whole border is region 0 */
+			uint64_t lo = nend ? sc->end_beta[nend - 1] : 0;
+			uint64_t hi = (nend ? (uint64_t)sc->end_beta[0] : 0) + 4u * PS_BETA_EDGE;
 			ps_beta mid = (ps_beta)((lo + hi) / 2 % (4u * PS_BETA_EDGE));
 			pl_q30 mu, mv;
 			int sg;

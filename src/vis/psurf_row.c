@@ -4,6 +4,8 @@
 #include "psurf.h"
 #ifdef PS_DEBUG
 #include <stdio.h>
+extern char *getenv(const char *);
+extern int atoi(const char *);
 #define DBG(...) fprintf(stderr, __VA_ARGS__)
 #else
 #define DBG(...) ((void)0)
@@ -400,9 +402,10 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 		int64_t guv = f->d[PL_FD_ST][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_ST][2]);
 		int64_t gvv = f->d[PL_FD_TT][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_TT][2]);
 		int64_t wu = f->d[PL_FD_S][2], wv = f->d[PL_FD_T][2];
-		/* u', v' (Q30 per pixel) at most 2^36 (64 per pixel): beyond, a fold */
-		int64_t a = u1 > ((int64_t)1 << 36) ? (int64_t)1 << 36 : u1 < -((int64_t)1 << 36) ? -((int64_t)1 << 36) : u1;
-		int64_t b = v1 > ((int64_t)1 << 36) ? (int64_t)1 << 36 : v1 < -((int64_t)1 << 36) ? -((int64_t)1 << 36) : v1;
+		/* u', v' (Q30 per pixel) at most 2^31 (2 per pixel: beyond, a fold), so
+		** their products fit 64 bits */
+		int64_t a = u1 > ((int64_t)1 << 31) ? (int64_t)1 << 31 : u1 < -((int64_t)1 << 31) ? -((int64_t)1 << 31) : u1;
+		int64_t b = v1 > ((int64_t)1 << 31) ? (int64_t)1 << 31 : v1 < -((int64_t)1 << 31) ? -((int64_t)1 << 31) : v1;
 		int64_t aa = pl_fsar(a * a, 30 + 7), ab = pl_fsar(a * b, 30 + 7), bb = pl_fsar(b * b, 30 + 7);
 		int64_t hh, gg;
 		uint64_t mm;
@@ -636,12 +639,12 @@ static void sil_start(const ps_sil *sl, const ps_silp *sp, int64_t yc, int cubic
 	}
 	y0 = s[lo].y;
 	y1 = s[hi].y;
-	t = y1 != y0 ? ((yc - y0) << 16) / (y1 - y0) : 0;
+	t = y1 != y0 ? ((yc - y0) * 65536) / (y1 - y0) : 0;
 	if (t < 0) t = 0;
 	if (t > PL_Q16_ONE) t = PL_Q16_ONE;
 	if (!cubic || sp->n < 3) {
-		*u = (pl_q30)(((int64_t)s[lo].u << 15) + (((int64_t)s[hi].u - s[lo].u) * t << 15 >> 16));
-		*v = (pl_q30)(((int64_t)s[lo].v << 15) + (((int64_t)s[hi].v - s[lo].v) * t << 15 >> 16));
+		*u = (pl_q30)((int64_t)s[lo].u * 32768 + pl_asr64(((int64_t)s[hi].u - s[lo].u) * t * 32768, 16));
+		*v = (pl_q30)((int64_t)s[lo].v * 32768 + pl_asr64(((int64_t)s[hi].v - s[lo].v) * t * 32768, 16));
 	} else {
 		/* Hermite (Appendix A) with Catmull-Rom tangents in y */
 		int a = lo > 0 ? lo - 1 : lo, b = hi < sp->n - 1 ? hi + 1 : hi, c;
@@ -709,6 +712,10 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 		if (du < -PL_Q30_ONE / 16) du = -PL_Q30_ONE / 16;
 		if (dv > PL_Q30_ONE / 16) dv = PL_Q30_ONE / 16;
 		if (dv < -PL_Q30_ONE / 16) dv = -PL_Q30_ONE / 16;
+#ifdef PS_DEBUG
+		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+			DBG("   it %d uv %lld %lld g %lld S %lld du %d dv %d\n", it, (long long)u * 10000 / PL_Q30_ONE, (long long)v * 10000 / PL_Q30_ONE, (long long)g, (long long)S, du, dv);
+#endif
 		u = clamp01((int64_t)u + du);
 		v = clamp01((int64_t)v + dv);
 		if (ps_small(pc, g, w, 12) && du < (1 << 15) && du > -(1 << 15) &&
@@ -836,10 +843,19 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 		for (k = 0; k < sl->nsilp; k++) {
 			const ps_silp *sp = &sl->silp[k];
 			rend r;
+#ifdef PS_DEBUG
+			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+				DBG("silp %d: rows %d..%d arc %d first %d n %d inc %d\n", k, sp->r0, sp->r1, sp->arc, sp->first, sp->n, sp->inc);
+#endif
 			if (y < sp->r0 || y > sp->r1 || ne + 2 > PS_MAX_ENDS)
 				continue;
-			if (sil_cross(ps, pc, sl, sp, &r))
+			if (sil_cross(ps, pc, sl, sp, &r)) {
+#ifdef PS_DEBUG
+				if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+					DBG("  sil_cross failed\n");
+#endif
 				continue;
+			}
 			r.reg = sl->arc[sp->arc].reg[0];
 			ends[ne++] = r;
 			r.reg = sl->arc[sp->arc].reg[1];
@@ -847,7 +863,7 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 		}
 	}
 #ifdef PS_DEBUG
-	if (pc->id == 9 && ps->y == 169) {
+	if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW"))) {
 		int q;
 		for (q = 0; q < ne; q++)
 			DBG("id6 row80 end: x %lld dir %d kind %d reg %d uv %lld %lld\n", (long long)(ends[q].x * 1000 / 65536), ends[q].dir, ends[q].kind, ends[q].reg, (long long)ends[q].u * 1000 / PL_Q30_ONE, (long long)ends[q].v * 1000 / PL_Q30_ONE);
