@@ -380,6 +380,76 @@ static void test_eye_in_shadow(void)
 	CHECK(set_view(eye0, at0) == 0);
 }
 
+/* Extreme lights and eyes: every call returns (0 or an error code) without
+** undefined behaviour (the sanitizer builds run this). */
+static void test_extremes(void)
+{
+	const pl_method *ms[3];
+	const pl_shadows *ss[2];
+	pl_vec3 lights[4];
+	int kinds[4] = { PL_LIGHT_POINT, PL_LIGHT_POINT, PL_LIGHT_DIR, PL_LIGHT_POINT };
+	int mi, si, li, vi, ok = 0, n = 0;
+	ms[0] = &pl_method_zbuffer;
+	ms[1] = &pl_method_watkins;
+	ms[2] = &pl_method_raytrace;
+	ss[0] = &pl_shadows_williams;
+	ss[1] = &pl_shadows_volume;
+	lights[0] = pl_vec3_make(0, 0, 0);                               /* at the centre */
+	lights[1] = pl_vec3_make(PL_Q16(30000), PL_Q16(-30000), PL_Q16(30000));  /* far away */
+	lights[2] = pl_vec3_make(0, 0, PL_Q16_ONE);                      /* along up */
+	lights[3] = pl_vec3_make(PL_Q16(9), 0, PL_Q16(1));               /* just outside */
+	for (vi = 0; vi < 2; vi++) {
+		pl_view v = S.view;
+		v.width = 24;
+		v.height = 18;
+		if (vi) {
+			/* a far eye with a narrow field (clip planes chosen by the core) */
+			v.eye = pl_vec3_make(PL_Q16(20000), PL_Q16(-20000), PL_Q16(9000));
+			v.fovy_deg = PL_Q16_ONE / 8;
+			v.znear = v.zfar = 0;
+		}
+		for (mi = 0; mi < 3; mi++)
+			for (si = 0; si < 2; si++)
+				for (li = 0; li < 4; li++) {
+					pl_render_opts o;
+					pl_mem mem;
+					pl_port port;
+					pl_arena arena;
+					uint8_t px[24 * 18 * 3];
+					size_t bytes = 0;
+					void *abuf;
+					int err;
+					pl_render_opts_default(&o);
+					o.method = ms[mi];
+					o.shadows = ss[si];
+					o.shadow_w = o.shadow_h = 64;
+					o.pcf = 2;
+					o.depth = 2;
+					o.lighting.light[0].kind = kinds[li];
+					o.lighting.light[0].v = lights[li];
+					o.lighting.light[0].rgb[0] = o.lighting.light[0].rgb[1] =
+					    o.lighting.light[0].rgb[2] = PL_Q30_ONE;
+					o.lighting.light[0].s = PL_Q16_ONE;
+					o.lighting.n = 1;
+					pl_mem_init(&mem, px, 24 * 3, 24, 18, PL_FMT_RGB888, PL_ORDER_RASTER, &port);
+					err = pl_render_arena_bytes(&S.fs.scene, &v, &o, &port, &bytes);
+					n++;
+					if (err) {
+						ok += err < 0;
+						continue;
+					}
+					abuf = malloc(bytes);
+					if (!abuf)
+						continue;
+					pl_arena_init(&arena, abuf, bytes);
+					err = pl_render(&S.fs.scene, &v, &o, &port, &arena, NULL);
+					ok += err <= 0;
+					free(abuf);
+				}
+	}
+	CHECK_EQ(ok, n);
+}
+
 /* The ray tracer casts its own shadow rays whichever kind is named. */
 static void test_raytrace_shadow_rays(void)
 {
@@ -430,6 +500,7 @@ int main(void)
 		RUN(test_williams);
 		RUN(test_volume);
 		RUN(test_eye_in_shadow);
+		RUN(test_extremes);
 		RUN(test_raytrace_shadow_rays);
 	}
 	teardown();

@@ -139,7 +139,7 @@ static inline int64_t dot_q30(pl_nvec3 a, int64_t x, int64_t y, int64_t z)
 
 static inline int64_t abs64(int64_t v)
 {
-	return v < 0 ? -v : v;
+	return v < 0 ? -v : v;     /* (never INT64_MIN here) */
 }
 
 static unsigned bitlen64(uint64_t v)
@@ -1018,6 +1018,8 @@ static int raytrace_render(pl_frame *fr)
 			pl_nvec3 de = unit64((int64_t)ix - cam->cx, (int64_t)cam->cy - iy, -(int64_t)cam->focal);
 			pl_nvec3 d = pl_camera_dir_from_eye(cam, de);
 			int64_t cw = -(int64_t)de.z, out[3];     /* w per unit distance, Q30 */
+			if (cw < 1)
+				cw = 1;   /* (a view axis cosine below 2^-30: absurd focal lengths) */
 			rray r;
 			rhit h;
 			int c;

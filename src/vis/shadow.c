@@ -152,6 +152,8 @@ static int light_view(pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r, int32_t w, 
 		if (pl_vec3_unit(d, &dir))
 			dir = (pl_nvec3){ 0, 0, -PL_Q30_ONE };
 		f = dist + r + r / 64;
+		if (f > INT32_MAX)
+			return PL_ERR_RANGE;      /* (dist < 2^31 from here on) */
 		if (dist * 20 > (int64_t)r * 21) {
 			/* the cone around the sphere: tan(half angle) = R / sqrt(d^2 - R^2) */
 			int64_t s = (int64_t)pl_isqrt64((uint64_t)(dist * dist - (int64_t)r * r));
@@ -166,7 +168,7 @@ static int light_view(pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r, int32_t w, 
 			n = f / 2;
 		if (n < 1)
 			n = 1;
-		if (f > INT32_MAX || focal < 1 || focal > INT32_MAX)
+		if (focal < 1 || focal > INT32_MAX)
 			return PL_ERR_RANGE;
 		if (dist == 0)
 			c.z = pl_sat32((int64_t)c.z - PL_Q16_ONE, NULL);   /* at the centre: look down */
@@ -235,6 +237,9 @@ static void williams_vis(const pl_shadow *shw, const pl_frame *fr, int32_t x, in
 			                 (int64_t)lv->m[k][2] * p.z, 30) +
 			       (k == 0 ? lv->t.x : k == 1 ? lv->t.y : lv->t.z);
 		w = -q[2];
+		if (q[0] <= -((int64_t)1 << 31) || q[0] >= ((int64_t)1 << 31) ||
+		    q[1] <= -((int64_t)1 << 31) || q[1] >= ((int64_t)1 << 31))
+			continue;         /* far outside any light view: lit */
 		if (dv->ortho) {
 			ix = dv->cam.cx + pl_rshr64((int64_t)dv->cam.focal * q[0], 16);
 			iy = dv->cam.cy - pl_rshr64((int64_t)dv->cam.focal * q[1], 16);

@@ -161,7 +161,7 @@ static void vget(pl_vec3 a, int64_t out[3])
 	out[2] = a.z;
 }
 
-/* a unit Q30 vector against a Q16 vector (|components| < 2^33): Q16 */
+/* a unit Q30 vector against a Q16 vector (|components| <= 2^32): Q16 */
 static int64_t ndot16(const pl_q30 n[3], const int64_t v[3])
 {
 	return pl_rshr64(n[0] * v[0], 30) + pl_rshr64(n[1] * v[1], 30) + pl_rshr64(n[2] * v[2], 30);
