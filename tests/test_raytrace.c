@@ -30,11 +30,13 @@
 #include "common/raycast.h"
 
 #define W 320
+#define PI 3.14159265358979323846
 #define H 240
 
 typedef struct frame {
 	uint8_t *rgb;
 	uint16_t *id;
+	int16_t *nrm;
 	int w, h;
 } frame;
 
@@ -42,8 +44,13 @@ static void cap_line(void *ctx, int32_t y, const pl_aux_line *l)
 {
 	frame *f = (frame *)ctx;
 	int32_t x;
-	for (x = 0; x < l->width && x < f->w; x++)
-		f->id[(size_t)y * (size_t)f->w + (size_t)x] = l->id[x];
+	for (x = 0; x < l->width && x < f->w; x++) {
+		size_t i = (size_t)y * (size_t)f->w + (size_t)x;
+		f->id[i] = l->id[x];
+		f->nrm[3 * i] = l->nrm[3 * x];
+		f->nrm[3 * i + 1] = l->nrm[3 * x + 1];
+		f->nrm[3 * i + 2] = l->nrm[3 * x + 2];
+	}
 }
 
 static int render(const pl_scene *sc, const pl_view *v, const pl_render_opts *base,
@@ -60,7 +67,8 @@ static int render(const pl_scene *sc, const pl_view *v, const pl_render_opts *ba
 	f->h = v->height;
 	f->rgb = (uint8_t *)calloc((size_t)f->w * (size_t)f->h, 3);
 	f->id = (uint16_t *)calloc((size_t)f->w * (size_t)f->h, sizeof *f->id);
-	if (!f->rgb || !f->id)
+	f->nrm = (int16_t *)calloc((size_t)f->w * (size_t)f->h * 3, sizeof *f->nrm);
+	if (!f->rgb || !f->id || !f->nrm)
 		return PL_ERR_NOMEM;
 	o.aux = cap_line;
 	o.aux_ctx = f;
@@ -81,6 +89,7 @@ static void frame_free(frame *f)
 {
 	free(f->rgb);
 	free(f->id);
+	free(f->nrm);
 	memset(f, 0, sizeof *f);
 }
 
@@ -173,6 +182,95 @@ static void test_ids(void)
 {
 	ids_vs_reference("teapot", "tests/data/teapot.bpt", NULL);
 	ids_vs_reference("+floor", "tests/data/teapot.bpt", "tests/data/checker.obj");
+}
+
+/* ---- polygon normals: as the other methods interpolate them ---- */
+
+/* A sphere of 12 x 24 quads (no vertex normals: averaged by the core). */
+static int sphere_scene(pl_file_scene *fs)
+{
+	char *t = (char *)malloc(65536);
+	size_t len = 0;
+	pl_file_msg msg;
+	int i, j, n = 12, err;
+	if (!t)
+		return -1;
+	for (i = 0; i <= n; i++)
+		for (j = 0; j < 2 * n; j++) {
+			double th = PI * i / n, ph = PI * j / n;
+			len += (size_t)snprintf(t + len, 65536 - len, "v %.9f %.9f %.9f\n",
+			                        sin(th) * cos(ph), sin(th) * sin(ph), cos(th));
+		}
+	for (i = 0; i < n; i++)
+		for (j = 0; j < 2 * n; j++) {
+			int a = i * 2 * n + j + 1, b = i * 2 * n + (j + 1) % (2 * n) + 1;
+			if (i == 0)
+				len += (size_t)snprintf(t + len, 65536 - len, "f %d %d %d\n", a, b + 2 * n, a + 2 * n);
+			else if (i == n - 1)
+				len += (size_t)snprintf(t + len, 65536 - len, "f %d %d %d\n", a, b, a + 2 * n);
+			else
+				len += (size_t)snprintf(t + len, 65536 - len, "f %d %d %d %d\n", a, b, b + 2 * n,
+				                        a + 2 * n);
+		}
+	pl_file_scene_init(fs);
+	err = pl_file_scene_add_text(fs, "sphere.obj", t, len, PL_FILE_OBJ, &msg);
+	if (!err)
+		err = pl_file_scene_finish(fs, &msg);
+	free(t);
+	return err;
+}
+
+static void test_mesh_normals(void)
+{
+	static const double eye[3] = { 1.5, -2.2, 1.2 }, at[3] = { 0, 0, 0 };
+	static const pl_shading modes[2] = { PL_SHADE_PHONG, PL_SHADE_FLAT };
+	pl_file_scene fs;
+	pl_view v;
+	int mi;
+	if (sphere_scene(&fs)) {
+		CHECK(0);
+		return;
+	}
+	CHECK(world_view(&fs, eye, at, 40, 160, 120, 1, 20, &v) == 0);
+	for (mi = 0; mi < 2; mi++) {
+		pl_render_opts o;
+		frame a, b;
+		long n = 0;
+		double sum = 0, mx = 0;
+		int i;
+		memset(&a, 0, sizeof a);
+		memset(&b, 0, sizeof b);
+		pl_render_opts_default(&o);
+		o.shading = modes[mi];
+		o.method = &pl_method_raytrace;
+		CHECK(render(&fs.scene, &v, &o, PL_ORDER_RASTER, &a, NULL) == 0);
+		o.method = &pl_method_zbuffer;
+		CHECK(render(&fs.scene, &v, &o, PL_ORDER_RASTER, &b, NULL) == 0);
+		for (i = 0; a.id && b.id && i < 160 * 120; i++) {
+			double dot = 0, la = 0, lb = 0, ang;
+			int c;
+			if (!a.id[i] || a.id[i] != b.id[i])
+				continue;
+			for (c = 0; c < 3; c++) {
+				dot += (double)a.nrm[3 * i + c] * b.nrm[3 * i + c];
+				la += (double)a.nrm[3 * i + c] * a.nrm[3 * i + c];
+				lb += (double)b.nrm[3 * i + c] * b.nrm[3 * i + c];
+			}
+			dot /= sqrt(la * lb);
+			ang = acos(dot > 1 ? 1 : dot < -1 ? -1 : dot) * 180 / PI;
+			sum += ang;
+			n++;
+			if (ang > mx)
+				mx = ang;
+		}
+		printf("  mesh normals (%s): ray tracer vs z-buffer over %ld px: mean %.3f, max %.3f deg\n",
+		       mi ? "flat" : "phong", n, n ? sum / n : 0, mx);
+		CHECK(n > 5000);
+		CHECK_MSG(n && sum / n < (mi ? 0.01 : 0.5), "mean normal difference %.3f deg", n ? sum / n : 0);
+		frame_free(&a);
+		frame_free(&b);
+	}
+	pl_file_scene_free(&fs);
 }
 
 /* ---- a mirror sees the object ---- */
@@ -446,6 +544,7 @@ static void test_cli(void)
 int main(void)
 {
 	RUN(test_ids);
+	RUN(test_mesh_normals);
 	RUN(test_mirror);
 	RUN(test_prism);
 	RUN(test_order);

@@ -46,8 +46,9 @@
 **     its size) ends it, otherwise it is split on. At level 12 a piece whose hull
 **     still holds the ray is a hit at its centre.
 ** Normals: patches pl_patch_normal() (exact, degenerate points by their limit);
-** polygons the face normal (vertex normals are not interpolated: the ray tracer
-** shades polygons flat).
+** polygons their corner normals (the mesh's own, else averaged within the crease
+** angle as the other methods average them) interpolated at the hit, or the face
+** normal with --shade flat. Intersections always use the face's plane.
 **
 ** Output: each row's colours, ids, depths and primary-hit normals go through the
 ** pipeline as DIRECT spans (arrays of colour, depth and normal), so --id-out and
@@ -117,6 +118,8 @@ typedef struct rt {
 	rnode *node;
 	uint32_t nitem, nnode;
 	pl_nvec3 **fnrm;         /* per object: face normals (meshes) or NULL */
+	pl_nvec3 **cnrm;         /* per mesh: averaged corner normals, or NULL */
+	uint8_t *smooth;         /* per mesh: 0 flat, 1 its own vertex normals, 2 cnrm */
 	rpiece *stack;
 	rsub *sub;
 	int shadows;
@@ -729,6 +732,77 @@ static const pl_material *mat_of(const rt *x, uint32_t o, uint32_t idx)
 	return &x->fr->scene->mat[m < x->fr->scene->nmat ? m : 0];
 }
 
+/* The corner normal k of mesh object o. */
+static pl_nvec3 corner_normal(const rt *x, uint32_t o, uint32_t k)
+{
+	const pl_mesh *m = x->fr->scene->obj[o].mesh;
+	return x->smooth[o] == 1 ? m->nrm[m->nidx[k]] : x->cnrm[o][k];
+}
+
+/* The corner normals of face f interpolated at point p (on the face): the
+** barycentric weights within the fan triangle (v0, vk, vk+1) p is most inside,
+** from areas projected on the face normal nf. */
+static pl_nvec3 smooth_normal(const rt *x, uint32_t o, uint32_t f, pl_vec3 p, pl_nvec3 nf)
+{
+	const pl_mesh *m = x->fr->scene->obj[o].mesh;
+	uint32_t a = m->face_start[f], b = m->face_start[f + 1], k, best_k = a + 1;
+	int64_t bw[3] = { 1, 0, 0 }, best = INT64_MIN;
+	pl_vec3 v0 = m->pos[m->vidx[a]];
+	for (k = a + 1; k + 1 < b; k++) {
+		pl_vec3 v[3];
+		int64_t w[3], mn;
+		int i;
+		v[0] = v0;
+		v[1] = m->pos[m->vidx[k]];
+		v[2] = m->pos[m->vidx[k + 1]];
+		for (i = 0; i < 3; i++) {
+			/* twice the area of (p, v[i+1], v[i+2]) along nf */
+			pl_vec3 e1 = pl_vec3_sub(v[(i + 1) % 3], p), e2 = pl_vec3_sub(v[(i + 2) % 3], p);
+			int64_t c[3];
+			pl_vec3_cross64(e1, e2, c);
+			w[i] = pl_rshr64(nf.x * pl_asr64(c[0], 14) + nf.y * pl_asr64(c[1], 14) +
+			                 nf.z * pl_asr64(c[2], 14), 30);
+		}
+		mn = w[0] < w[1] ? (w[0] < w[2] ? w[0] : w[2]) : (w[1] < w[2] ? w[1] : w[2]);
+		if (mn > best) {
+			best = mn;
+			best_k = k;
+			bw[0] = w[0];
+			bw[1] = w[1];
+			bw[2] = w[2];
+		}
+	}
+	{
+		pl_nvec3 n[3];
+		int64_t s[3] = { 0, 0, 0 }, mx = 0;
+		unsigned sh = 0;
+		int i;
+		n[0] = corner_normal(x, o, a);
+		n[1] = corner_normal(x, o, best_k);
+		n[2] = corner_normal(x, o, best_k + 1);
+		for (i = 0; i < 3; i++) {
+			if (bw[i] < 0)
+				bw[i] = 0;     /* just outside by rounding: the nearest edge */
+			if (bw[i] > mx)
+				mx = bw[i];
+		}
+		while ((mx >> sh) >= ((int64_t)1 << 30))
+			sh++;
+		for (i = 0; i < 3; i++) {
+			int64_t wi = bw[i] >> sh;
+			s[0] += wi * n[i].x;
+			s[1] += wi * n[i].y;
+			s[2] += wi * n[i].z;
+		}
+		{
+			pl_q30 u[3];
+			if (pl_normalize64_q30(s[0], s[1], s[2], u))
+				return nf;
+			return (pl_nvec3){ u[0], u[1], u[2] };
+		}
+	}
+}
+
 /* The hit's point (working space) and unit normal (working space, either side). */
 static void hit_geometry(const rt *x, const rray *r, const rhit *h, pl_vec3 *p, pl_nvec3 *n)
 {
@@ -738,6 +812,8 @@ static void hit_geometry(const rt *x, const rray *r, const rhit *h, pl_vec3 *p, 
 	                  pl_sat32(r->o.z + pl_rshr64(h->t * r->d.z, 30), NULL));
 	if (ob->mesh) {
 		*n = x->fnrm[h->obj][h->idx];
+		if (x->smooth[h->obj])
+			*n = smooth_normal(x, h->obj, h->idx, *p, *n);
 	} else if (pl_patch_normal(&ob->patches->patch[h->idx], h->s, h->tt, n)) {
 		*n = (pl_nvec3){ -r->d.x, -r->d.y, -r->d.z };
 	}
@@ -922,14 +998,31 @@ static int rt_setup(rt *x, pl_frame *fr)
 	x->item = pl_arena_array(fr->arena, x->nitem ? x->nitem : 1, sizeof *x->item);
 	x->node = pl_arena_array(fr->arena, x->nitem ? 2 * (size_t)x->nitem : 1, sizeof *x->node);
 	x->fnrm = pl_arena_array(fr->arena, sc->nobj ? sc->nobj : 1, sizeof *x->fnrm);
+	x->cnrm = pl_arena_array(fr->arena, sc->nobj ? sc->nobj : 1, sizeof *x->cnrm);
+	x->smooth = pl_arena_array(fr->arena, sc->nobj ? sc->nobj : 1, 1);
 	x->stack = pl_arena_array(fr->arena, RT_STACK, sizeof *x->stack);
-	if (!x->item || !x->node || !x->fnrm || !x->stack || !x->sub)
+	if (!x->item || !x->node || !x->fnrm || !x->stack || !x->sub || !x->cnrm || !x->smooth)
 		return PL_ERR_NOMEM;
 	for (k = 0; k < sc->nobj; k++) {
 		const pl_object *o = &sc->obj[k];
 		x->fnrm[k] = NULL;
+		x->cnrm[k] = NULL;
+		x->smooth[k] = 0;
 		if (o->mesh) {
 			const pl_mesh *m = o->mesh;
+			int err;
+			/* normals as the other methods have them: the mesh's own, else
+			** averaged within the crease angle; flat only when asked for */
+			if (fr->shade_mesh != PL_SHADE_FLAT) {
+				if (m->nrm && m->nidx) {
+					x->smooth[k] = 1;
+				} else {
+					if ((err = pl_mesh_corner_normals(m, fr->opts->crease_cos, fr->arena,
+					                                  &x->cnrm[k])))
+						return err;
+					x->smooth[k] = 2;
+				}
+			}
 			if (!(x->fnrm[k] = pl_arena_array(fr->arena, m->nface ? m->nface : 1, sizeof(pl_nvec3))))
 				return PL_ERR_NOMEM;
 			for (f = 0; f < m->nface; f++) {
@@ -1080,14 +1173,24 @@ static int raytrace_render(pl_frame *fr)
 static size_t raytrace_arena_bytes(const pl_frame *fr)
 {
 	const pl_scene *sc = fr->scene;
-	size_t n = (size_t)items_of(sc) + 1, b, w = (size_t)fr->width;
+	size_t n = (size_t)items_of(sc) + 1, b, w = (size_t)fr->width, extra = 0;
 	uint32_t k;
 	b = n * (sizeof(ritem) + sizeof(rsub)) + 2 * n * sizeof(rnode) +
 	    (sc->nobj + 1) * sizeof(pl_nvec3 *) +
 	    RT_STACK * sizeof(rpiece) + 8 * PL_ARENA_ALIGN;
 	for (k = 0; k < sc->nobj; k++)
-		if (sc->obj[k].mesh)
-			b += ((size_t)sc->obj[k].mesh->nface + 1) * sizeof(pl_nvec3) + PL_ARENA_ALIGN;
+		if (sc->obj[k].mesh) {
+			const pl_mesh *m = sc->obj[k].mesh;
+			size_t nc = m->face_start[m->nface], scratch;
+			b += ((size_t)m->nface + 1) * sizeof(pl_nvec3) + PL_ARENA_ALIGN;
+			/* corner normals kept, and pl_mesh_corner_normals()'s scratch */
+			b += nc * sizeof(pl_nvec3) + PL_ARENA_ALIGN;
+			scratch = m->nface * sizeof(pl_nvec3) + ((size_t)m->npos + 1) * sizeof(uint32_t) +
+			          nc * sizeof(uint32_t) + 3 * PL_ARENA_ALIGN;
+			if (scratch > extra)
+				extra = scratch;
+		}
+	b += extra + 2 * (sc->nobj + 1) * sizeof(void *);
 	b += w * (3 * sizeof(pl_c15) + sizeof(pl_depth) + 5 * sizeof(pl_q30) + sizeof(uint16_t));
 	return b;
 }
