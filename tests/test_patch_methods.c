@@ -372,6 +372,30 @@ static int ref_setup(refscene *r, const char *name, const char *const *paths, un
 	return 0;
 }
 
+/* ref_setup() with the view fitted to the scene (pl_view_fit). */
+static int ref_setup_fit(refscene *r, const char *name, const char *const *paths, unsigned n, int w,
+                         int h)
+{
+	memset(r, 0, sizeof *r);
+	r->name = name;
+	if (load(&r->fs, paths, n))
+		return -1;
+	pl_view_fit(&r->view, &r->fs.scene, w, h);
+	if (rc_camera_from_view(&r->rcam, &r->view))
+		return -1;
+	rc_scene_init(&r->rs);
+	if (rc_scene_from_pl(&r->rs, &r->fs.scene))
+		return -1;
+	if (rc_render(&r->rs, &r->rcam, &r->img))
+		return -1;
+	r->away = malloc((size_t)w * (size_t)h);
+	if (!r->away)
+		return -1;
+	rc_border_mask(&r->img, r->away);
+	r->ok = 1;
+	return 0;
+}
+
 static void ref_free(refscene *r)
 {
 	if (r->away)
@@ -567,6 +591,251 @@ static void test_interlaced(void)
 	}
 }
 
+/* Share of the union of covered pixels where the visible primitive is the
+** reference's (borders included: intersection curves must be in place). */
+static double id_match_all(const refscene *r, const capture *c, long *bad)
+{
+	long i, n = (long)r->view.width * r->view.height, u = 0;
+	*bad = 0;
+	for (i = 0; i < n; i++) {
+		if (!r->img.px[i].id && !c->id[i])
+			continue;
+		u++;
+		if ((long)r->img.px[i].id != (long)c->id[i])
+			(*bad)++;
+	}
+	return u ? 100.0 * (1.0 - (double)*bad / (double)u) : 100.0;
+}
+
+/* The exact methods' targets on scene r (pixel and hybrid --tol 0.1), the
+** others' figures printed and loosely checked. */
+static void exact_targets(refscene *r, double agree, double cover, double mean, double p99,
+                          double whitted_mean)
+{
+	static const char *const algos[] = { "pixel", "hybrid", "blend", "blinn", "whitted" };
+	unsigned k;
+	for (k = 0; k < sizeof algos / sizeof algos[0]; k++) {
+		ropts o;
+		figures f;
+		pl_stats st;
+		capture c;
+		memset(&o, 0, sizeof o);
+		o.algo = algos[k];
+		if (k == 1)
+			o.tol = 0.1;
+		if (measure(r, &o, algos[k], &f, &st, &c))
+			continue;
+		if (k < 2) {
+			long bad;
+			double all = id_match_all(r, &c, &bad);
+			printf("  %-22s visible primitive matches on %.3f %% of all covered px (%ld off)\n",
+			       algos[k], all, bad);
+			CHECK_MSG(f.agree_pct >= agree, "%s %s: visible primitive agrees on %.3f %%", r->name,
+			          algos[k], f.agree_pct);
+			CHECK_MSG(f.cover_pct >= cover, "%s %s: coverage matches on %.3f %%", r->name, algos[k],
+			          f.cover_pct);
+			CHECK_MSG(f.n_mean <= mean, "%s %s: mean normal error %.4f deg", r->name, algos[k], f.n_mean);
+			CHECK_MSG(f.n_p99 <= p99, "%s %s: p99 normal error %.4f deg", r->name, algos[k], f.n_p99);
+			CHECK_MSG(all >= cover, "%s %s: visible primitive matches on %.3f %% of all px", r->name,
+			          algos[k], all);
+		} else {
+			CHECK_MSG(f.cover_pct >= 99.0, "%s %s: coverage matches on %.3f %%", r->name, algos[k],
+			          f.cover_pct);
+			if (k >= 3)
+				CHECK_MSG(f.n_mean <= (k == 4 ? whitted_mean : 2.0), "%s %s: mean normal error %.4f deg",
+				          r->name, algos[k], f.n_mean);
+		}
+		cap_free(&c);
+	}
+}
+
+/* The teacup and the teaspoon (fitted views): the teapot's targets. */
+static void test_teacup_teaspoon(void)
+{
+	static const char *const cup[] = { "tests/data/teacup.bpt" };
+	static const char *const spoon[] = { "tests/data/teaspoon.bpt" };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240;
+	refscene r;
+	if (ref_setup_fit(&r, "teacup", cup, 1, w, h) == 0)
+		exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 2.0);
+	else
+		CHECK(0);
+	ref_free(&r);
+	if (ref_setup_fit(&r, "teaspoon", spoon, 1, w, h) == 0)
+		exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 2.0);
+	else
+		CHECK(0);
+	ref_free(&r);
+}
+
+/* A tilted plane through the teapot (build/ holds the file); transparent: d 0.5. */
+static int write_plane(const char *obj, const char *mtl, double d)
+{
+	FILE *f = fopen(mtl, "w");
+	if (!f)
+		return -1;
+	fprintf(f, "newmtl green\nKd 0.2 0.7 0.3\nKs 0.3\nNs 20\nd %g\n", d);
+	fclose(f);
+	f = fopen(obj, "w");
+	if (!f)
+		return -1;
+	fprintf(f, "mtllib %s\nusemtl green\n", strrchr(mtl, '/') ? strrchr(mtl, '/') + 1 : mtl);
+	fprintf(f, "v -3.6 -2.6 0.5\nv 3.6 -2.6 0.5\nv 3.6 2.6 2.3\nv -3.6 2.6 2.3\nf 1 2 3 4\n");
+	fclose(f);
+	return 0;
+}
+
+/* Mixed patch + polygon scenes: visibility per pixel against the ray cast, the
+** patch-plane intersection curve in place (ids matched on borders too). */
+static void test_mixed(void)
+{
+	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
+	static const char *const paths[] = { "tests/data/teapot.bpt", "build/test_pm_plane.obj" };
+	static const char *const paths2[] = { "tests/data/teapot.bpt", "tests/data/cube.obj" };
+	static const double eye2[3] = { 3, -7, 2.5 };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240;
+	refscene r;
+	if (write_plane("build/test_pm_plane.obj", "build/test_pm_plane.mtl", 1)) {
+		CHECK(0);
+		return;
+	}
+	if (ref_setup(&r, "mixed_plane", paths, 2, eye, at, up, 35, w, h, 1, 40) == 0)
+		exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 2.0);
+	else
+		CHECK(0);
+	ref_free(&r);
+	/* the cube pokes out under the teapot */
+	if (ref_setup(&r, "mixed_cube", paths2, 2, eye2, at, up, 35, w, h, 1, 40) == 0)
+		exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 2.0);
+	else
+		CHECK(0);
+	ref_free(&r);
+}
+
+/* Mean absolute difference of two RGB888 frames, and the share of channels
+** more than `lim` apart. */
+static double frame_diff(const uint8_t *a, const uint8_t *b, size_t n, int lim, double *over)
+{
+	size_t i, o = 0;
+	double s = 0;
+	for (i = 0; i < n; i++) {
+		int d = a[i] > b[i] ? a[i] - b[i] : b[i] - a[i];
+		s += d;
+		if (d > lim)
+			o++;
+	}
+	*over = n ? 100.0 * (double)o / (double)n : 0;
+	return n ? s / (double)n : 0;
+}
+
+/* Transparency: a transparent plane in front of and behind the teapot, and a
+** transparent teapot over the plane, composited back to front within the line;
+** compared with the z-buffer's per-pixel layers (dice 16, exact shading) and
+** raster == interlaced. */
+static void test_transparent(void)
+{
+	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
+	static const char *const paths[] = { "tests/data/teapot.bpt", "build/test_pm_tplane.obj" };
+	static const char *const algos[] = { "pixel", "hybrid", "blend", "blinn", "whitted" };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240, pass;
+	size_t n = (size_t)w * (size_t)h * 3;
+	pl_file_scene fs;
+	pl_view v;
+	if (write_plane("build/test_pm_tplane.obj", "build/test_pm_tplane.mtl", 0.5) ||
+	    load(&fs, paths, 2)) {
+		CHECK(0);
+		return;
+	}
+	world_view(&fs, eye, at, up, 35, w, h, 1, 40, &v);
+	for (pass = 0; pass < 2; pass++) {
+		uint8_t *ref = malloc(n), *a = malloc(n), *b = malloc(n);
+		ropts o;
+		unsigned k;
+		uint32_t m;
+		if (pass == 1)
+			/* the teapot transparent as well */
+			for (m = 0; m < fs.nmat; m++)
+				fs.mat[m].transmit = PL_Q30_ONE / 2;
+		memset(&o, 0, sizeof o);
+		if (!ref || !a || !b) {
+			CHECK(0);
+			free(ref); free(a); free(b);
+			continue;
+		}
+		o.algo = "zbuffer";
+		{
+			/* the z-buffer: dice 16, exact shading of the patches */
+			pl_render_opts ro;
+			pl_mem mem;
+			pl_port port;
+			pl_arena arena;
+			size_t bytes = 0;
+			void *abuf;
+			pl_mem_init(&mem, ref, (size_t)w * 3, w, h, PL_FMT_RGB888, PL_ORDER_RASTER, &port);
+			pl_render_opts_default(&ro);
+			ro.method = pl_method_find("zbuffer");
+			ro.dice = 16;
+			CHECK(pl_render_arena_bytes(&fs.scene, &v, &ro, &port, &bytes) == 0);
+			abuf = malloc(bytes);
+			pl_arena_init(&arena, abuf, bytes);
+			CHECK(pl_render(&fs.scene, &v, &ro, &port, &arena, NULL) == 0);
+			free(abuf);
+		}
+		for (k = 0; k < sizeof algos / sizeof algos[0]; k++) {
+			double over, mean;
+			o.algo = algos[k];
+			o.porder = PL_ORDER_RASTER;
+			CHECK(render(&fs.scene, &v, &o, NULL, a, NULL) == 0);
+			o.porder = PL_ORDER_INTERLACED;
+			CHECK(render(&fs.scene, &v, &o, NULL, b, NULL) == 0);
+			CHECK_MSG(memcmp(a, b, n) == 0, "transparent %s: interlaced differs", algos[k]);
+			mean = frame_diff(a, ref, n, 24, &over);
+			printf("  transparent%s %-8s vs z-buffer layers: mean |d| %.3f, %.3f %% of channels off by > 24\n",
+			       pass ? " teapot+plane" : " plane", algos[k], mean, over);
+			/* (the z-buffer's dicing and its (s, t) interpolation differ by a
+			** few levels near silhouettes) */
+			if (k < 2)
+				CHECK_MSG(mean < 1.0 && over < 1.0, "transparent %s: mean %.3f, %.3f %% off", algos[k],
+				          mean, over);
+		}
+		free(ref);
+		free(a);
+		free(b);
+	}
+	pl_file_scene_free(&fs);
+}
+
+/* Hard views: the lid knob and the bottom (collapsed edges) from close by,
+** patches edge-on, the eye between the spout and the body (patches behind
+** the eye, cut by the near plane), the teapot half off screen. */
+static void test_hard_views(void)
+{
+	static const struct {
+		const char *name;
+		double eye[3], at[3], zn;
+	} views[] = {
+		{ "knob", { 0.3, -1.2, 4.0 }, { 0, 0, 3.0 }, 0.1 },
+		{ "bottom", { 0.5, -1.0, -4.0 }, { 0, 0, 0.3 }, 0.1 },
+		{ "edge_on", { 0, -10, 1.2 }, { 0, 0, 1.2 }, 1 },
+		{ "top", { 0.01, 0, 12 }, { 0, 0, 1.2 }, 1 },
+		{ "behind_eye", { 2.4, -1.3, 1.4 }, { -2, 1, 1.0 }, 0.05 },
+		{ "off_screen", { 0, -5, 2 }, { 2.8, 0, 1.5 }, 0.1 },
+	};
+	static const double up[3] = { 0, 0, 1 };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240;
+	unsigned k;
+	for (k = 0; k < sizeof views / sizeof views[0]; k++) {
+		refscene r;
+		if (ref_setup(&r, views[k].name, teapot_path, 1, views[k].eye, views[k].at, up, 35, w, h,
+		              views[k].zn, 40) == 0)
+			/* Whitted's net of 3 + 3 curves is coarse for the close views */
+			exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 4.0);
+		else
+			CHECK(0);
+		ref_free(&r);
+	}
+}
+
 /* The arena: streaming, the teapot at 320x240 for the default options (no aux,
 ** no (s, t)). The issue's target is 16 KiB; the peak is printed and guarded at
 ** 28 KiB against regressions (the pipeline's own line buffers and fragment line
@@ -601,6 +870,10 @@ int main(void)
 	RUN(test_blinn_whitted_teapot);
 	RUN(test_interlaced);
 	RUN(test_arena);
+	RUN(test_teacup_teaspoon);
+	RUN(test_mixed);
+	RUN(test_transparent);
+	RUN(test_hard_views);
 	ref_free(&teapot);
 	(void)SMALL;
 	return pl_test_report();

@@ -47,6 +47,10 @@ const pl_method *pl_method_for_scene(const pl_scene *s)
 	uint32_t k;
 	for (k = 0; s && k < s->nobj; k++)
 		need |= s->obj[k].mesh ? PL_M_MESHES : PL_M_PATCHES;
+	if (need == PL_M_MESHES)
+		for (i = 0; i < NMETHODS; i++)
+			if ((methods[i]->flags & PL_M_MESHES) && !(methods[i]->flags & (PL_M_PATCHES | PL_M_SHADES)))
+				return methods[i];
 	/* (methods that shade everything themselves, the ray tracer, are never chosen) */
 	for (i = 0; i < NMETHODS; i++)
 		if ((methods[i]->flags & need) == need && !(methods[i]->flags & PL_M_SHADES))

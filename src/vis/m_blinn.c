@@ -7,8 +7,10 @@
 ** normal (Fig. 5-5b): a segment is cut at its middle while the normals at its
 ** ends differ by more than the increment (--tol DEG, default 8). Between iteration
 ** points: Phong (normals interpolated and renormalised) or Gouraud (--shade
-** gouraud: intensities), depth and (s, t) linear, so patches meeting each other
-** meet along straight chords between iteration points (Fig. 5-6).
+** gouraud: intensities), (s, t) linear, depth a cubic Hermite of the depths and
+** their slopes along the row at the iteration points (so patches meeting each
+** other meet on curves close to the true ones, not on the straight chords of
+** Fig. 5-6).
 **
 ** whitted: every patch is a net of cubic curves (eq. 5.7 edges, eq. 5.8 interior
 ** curves Q(s, k), Q(k, t), --curves N of each per patch, default 3) and its
@@ -17,35 +19,109 @@
 ** from Newton). The Y scan solves y(.) = Yscan for each cubic (eq. 5.9: a cubic
 ** equation, several roots where the curve is not monotonic); the intersections
 ** cut each span into segments with exact normals at their ends, Phong between,
-** depth and (s, t) linear.
+** (s, t) linear, depth as for Blinn.
 */
 #include "psurf.h"
+#ifdef PS_DEBUG
+#include <stdio.h>
+extern char *getenv(const char *);
+extern int atoi(const char *);
+#endif
 
 typedef struct ipt {
 	int64_t x;                  /* Q16 pixels */
 	pl_q30 u, v;
 	pl_q30 n[3];
 	pl_depth z;
+	int64_t zx;                 /* depth per pixel along the row; PS_NO_SLOPE near a fold */
 	pl_c15 rgb[3];
 } ipt;
+
+#define PS_NO_SLOPE INT64_MIN
 
 typedef struct bw {
 	int mode;                   /* PL_SHADE_PHONG, _GOURAUD or _FLAT */
 	pl_q30 cosmax;              /* blinn: cosine of the angular increment */
+	pl_q30 coshalf;             /* and of half of it */
 	uint32_t curves;            /* whitted */
 	int whitted;
 } bw;
 
-/* An iteration point at the span's crossing (u, v), image x. */
-static void at_uv(psurf *ps, const ps_piece *pc, pl_q30 u, pl_q30 v, int64_t x, ipt *p)
+/* The depth's slope along the row at the solved point q (central difference
+** one pixel each way along the row's tangent), or PS_NO_SLOPE where the
+** parameters move fast (next to a fold, where depth goes as a square root). */
+static int64_t depth_slope(psurf *ps, const ps_piece *pc, const ps_pt *q, pl_depth z)
 {
+	int64_t d1[2], d2[2], u, v;
 	pl_fpoint f;
-	pl_fpatch_eval(&pc->fp, u, v, 1, &f);
+	pl_depth zp, zm;
+	int one = 0;
+	ps_row_derivs(ps, pc, q, 0, d1, d2);
+	if (ps_abs64(d1[0]) > ((int64_t)1 << 27) || ps_abs64(d1[1]) > ((int64_t)1 << 27) ||
+	    (d1[0] == 0 && d1[1] == 0))
+		return PS_NO_SLOPE;
+	u = (int64_t)q->u + d1[0];
+	v = (int64_t)q->v + d1[1];
+	if (u < 0 || v < 0 || u > PL_Q30_ONE || v > PL_Q30_ONE) {
+		zp = z;
+		one = 1;
+	} else {
+		pl_fpatch_eval(&pc->fp, (pl_q30)u, (pl_q30)v, 0, &f);
+		zp = ps_depth(ps, pc, &f);
+	}
+	u = (int64_t)q->u - d1[0];
+	v = (int64_t)q->v - d1[1];
+	if (u < 0 || v < 0 || u > PL_Q30_ONE || v > PL_Q30_ONE) {
+		if (one)
+			return PS_NO_SLOPE;
+		zm = z;
+		one = 1;
+	} else {
+		pl_fpatch_eval(&pc->fp, (pl_q30)u, (pl_q30)v, 0, &f);
+		zm = ps_depth(ps, pc, &f);
+	}
+	return one ? (int64_t)zp - (int64_t)zm : ((int64_t)zp - (int64_t)zm) / 2;
+}
+
+/* An iteration point at the span's crossing (u, v), image x; kind: PS_END_*. */
+static void at_uv(psurf *ps, const ps_piece *pc, pl_q30 u, pl_q30 v, int64_t x, int kind, ipt *p)
+{
+	ps_pt q;
+	q.u = u;
+	q.v = v;
+	q.x = x;
+	pl_fpatch_eval(&pc->fp, u, v, 1, &q.f);
+	q.order = 1;
 	p->x = x;
 	p->u = u;
 	p->v = v;
-	ps_normal(ps, pc, &f, p->n);
-	p->z = ps_depth(ps, pc, &f);
+	ps_normal(ps, pc, &q.f, p->n);
+	p->z = ps_depth(ps, pc, &q.f);
+	p->zx = kind == PS_END_FOLD ? PS_NO_SLOPE : depth_slope(ps, pc, &q, p->z);
+}
+
+/* Depth between a and c at t (Q30): the cubic Hermite of the ends' depths and
+** slopes (the chord's slope where one is missing), so that surfaces meeting
+** each other meet on a curve, not on the chords of Fig. 5-6. */
+static pl_depth depth_at(const ipt *a, const ipt *c, int64_t t)
+{
+	int64_t L = c->x - a->x, D = (int64_t)c->z - a->z, m0, m1, t1 = t >> 6, t2, t3, z;
+	const int64_t lim = (int64_t)1 << 32;
+	m0 = a->zx == PS_NO_SLOPE ? D : pl_fsar(a->zx * L, 16);
+	m1 = c->zx == PS_NO_SLOPE ? D : pl_fsar(c->zx * L, 16);
+	if (m0 > lim) m0 = lim;
+	if (m0 < -lim) m0 = -lim;
+	if (m1 > lim) m1 = lim;
+	if (m1 < -lim) m1 = -lim;
+	t2 = (t1 * t1) >> 24;
+	t3 = (t2 * t1) >> 24;
+	z = (int64_t)a->z + pl_fsar(m0 * t1, 24) + pl_fsar((3 * D - 2 * m0 - m1) * t2, 24) +
+	    pl_fsar((m0 + m1 - 2 * D) * t3, 24);
+	if (z < 0)
+		z = 0;
+	if (z > (int64_t)PL_DEPTH_FAR - 1)
+		z = (int64_t)PL_DEPTH_FAR - 1;
+	return (pl_depth)z;
 }
 
 static void shade_pt(psurf *ps, const ps_piece *pc, const bw *b, ipt *p)
@@ -100,7 +176,7 @@ static void segment(psurf *ps, const ps_piece *pc, const bw *b, const ipt *a, co
 				n[2] = a->n[2];
 			}
 		}
-		z = (pl_depth)lerp64(a->z, c->z, t);
+		z = depth_at(a, c, t);
 		u = (pl_q30)lerp64(a->u, c->u, t);
 		v = (pl_q30)lerp64(a->v, c->v, t);
 		if (b->mode == PL_SHADE_GOURAUD) {
@@ -130,8 +206,8 @@ static void blinn_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		x1 = ps->fr->width - 1;
 	if (x0 > x1)
 		return;
-	at_uv(ps, pc, sp->ul, sp->vl, sp->xl, &cur);
-	at_uv(ps, pc, sp->ur, sp->vr, sp->xr, &stk[0]);
+	at_uv(ps, pc, sp->ul, sp->vl, sp->xl, sp->kl, &cur);
+	at_uv(ps, pc, sp->ur, sp->vr, sp->xr, sp->kr, &stk[0]);
 	shade_pt(ps, pc, b, &cur);
 	shade_pt(ps, pc, b, &stk[0]);
 	n = 1;
@@ -144,24 +220,62 @@ static void blinn_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		if (c < 0)
 			c = -c;
 		/* a key visual point in the middle while the normal turns by more than the
-		** increment and a pixel centre lies between */
-		if (c < b->cosmax && n < BSTK && pt - pm >= 2) {
+		** increment and a pixel centre lies between; on a long segment whose ends
+		** agree, also where the normal in the middle leaves the interpolated one
+		** by more than half the increment (a bump or a dip between the ends) */
+		if ((c < b->cosmax || pt - pm >= 16 || cur.zx == PS_NO_SLOPE || top->zx == PS_NO_SLOPE) &&
+		    n < BSTK && pt - pm >= 2) {
 			ps_pt q;
 			ipt *mid = &stk[n];
 			q.u = cur.u + (pl_q30)(((int64_t)top->u - cur.u) / 2);
 			q.v = cur.v + (pl_q30)(((int64_t)top->v - cur.v) / 2);
 			q.x = cur.x;
-			if (ps_solve(ps, pc, xm, 1, sp->side, 12, &q) == 0) {
+			if (ps_solve(ps, pc, xm, 1, sp->side, 12, &q) == 0 ||
+			    /* Newton from the middle of the parameters missed: walk from an end */
+			    ps_span_first(ps, pc, cur.zx == PS_NO_SLOPE ? PS_END_FOLD : PS_END_EDGE, cur.u, cur.v,
+			                  cur.x, xm, sp->side, &q) == 0 ||
+			    ps_span_first(ps, pc, top->zx == PS_NO_SLOPE ? PS_END_FOLD : PS_END_EDGE, top->u, top->v,
+			                  top->x, xm, sp->side, &q) == 0) {
 				mid->x = xm;
 				mid->u = q.u;
 				mid->v = q.v;
 				ps_normal(ps, pc, &q.f, mid->n);
 				mid->z = ps_depth(ps, pc, &q.f);
+				mid->zx = depth_slope(ps, pc, &q, mid->z);
+				if (c >= b->cosmax) {
+					/* the ends agree: keep the middle only if it departs from the
+					** interpolation, in normal (half the increment) or in depth
+					** (2^-14 of the distance term, as hybrid's criterion) */
+					int64_t dz = (int64_t)mid->z - depth_at(&cur, top, PL_Q30_ONE / 2);
+					int64_t ztol = ((int64_t)PL_DEPTH_FAR - mid->z) >> 14;
+					pl_q30 avg[3];
+					int64_t cm;
+					int flip = (int64_t)cur.n[0] * top->n[0] + (int64_t)cur.n[1] * top->n[1] +
+					           (int64_t)cur.n[2] * top->n[2] < 0;
+					if (pl_normalize64_q30((int64_t)cur.n[0] + (flip ? -top->n[0] : top->n[0]),
+					                       (int64_t)cur.n[1] + (flip ? -top->n[1] : top->n[1]),
+					                       (int64_t)cur.n[2] + (flip ? -top->n[2] : top->n[2]), avg) == 0) {
+						cm = pl_fsar((int64_t)avg[0] * mid->n[0] + (int64_t)avg[1] * mid->n[1] +
+						             (int64_t)avg[2] * mid->n[2], 30);
+						if (cm < 0)
+							cm = -cm;
+						if (cm >= b->coshalf && dz <= ztol && dz >= -ztol) {
+							segment(ps, pc, b, &cur, top, x0, x1);
+							cur = *top;
+							n--;
+							continue;
+						}
+					}
+				}
 				shade_pt(ps, pc, b, mid);
 				n++;
 				continue;
 			}
 		}
+#ifdef PS_DEBUG
+		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+			fprintf(stderr, "blinn seg %lld..%lld z %u %u zx %lld %lld n %d\n", (long long)(cur.x * 1000 >> 16), (long long)(top->x * 1000 >> 16), cur.z, top->z, (long long)cur.zx, (long long)top->zx, n);
+#endif
 		segment(ps, pc, b, &cur, top, x0, x1);
 		cur = *top;
 		n--;
@@ -215,6 +329,15 @@ static void curve_points(psurf *ps, const ps_piece *pc, const ps_span *sp, const
 			p[*n].v = v;
 			ps_normal(ps, pc, &f, p[*n].n);
 			p[*n].z = ps_depth(ps, pc, &f);
+			{
+				ps_pt q;
+				q.u = u;
+				q.v = v;
+				q.x = x;
+				q.f = f;
+				q.order = 1;
+				p[*n].zx = depth_slope(ps, pc, &q, p[*n].z);
+			}
 			shade_pt(ps, pc, b, &p[*n]);
 			(*n)++;
 		}
@@ -233,11 +356,11 @@ static void whitted_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		x1 = ps->fr->width - 1;
 	if (x0 > x1)
 		return;
-	at_uv(ps, pc, sp->ul, sp->vl, sp->xl, &p[n]);
+	at_uv(ps, pc, sp->ul, sp->vl, sp->xl, sp->kl, &p[n]);
 	shade_pt(ps, pc, b, &p[n++]);
 	curve_points(ps, pc, sp, b, 0, p, &n);
 	curve_points(ps, pc, sp, b, 1, p, &n);
-	at_uv(ps, pc, sp->ur, sp->vr, sp->xr, &p[n]);
+	at_uv(ps, pc, sp->ur, sp->vr, sp->xr, sp->kr, &p[n]);
 	shade_pt(ps, pc, b, &p[n++]);
 	/* the segments in x order (the curve points were found by curve) */
 	for (i = 2; i < n - 1; i++) {
@@ -274,6 +397,7 @@ static int blinn_render(pl_frame *fr)
 	if (deg < PL_Q16_ONE / 100)
 		deg = PL_Q16_ONE / 100;
 	pl_sincos_deg(deg, &sn, &b.cosmax);
+	pl_sincos_deg(deg / 2, &sn, &b.coshalf);
 	return ps_render(fr, &blinn_x, &b);
 }
 
@@ -290,9 +414,9 @@ static int whitted_render(pl_frame *fr)
 }
 
 const pl_method pl_method_blinn = {
-	"blinn", PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blinn_render, ps_arena_bytes
+	"blinn", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blinn_render, ps_arena_bytes
 };
 
 const pl_method pl_method_whitted = {
-	"whitted", PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, whitted_render, ps_arena_bytes
+	"whitted", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, whitted_render, ps_arena_bytes
 };

@@ -681,7 +681,9 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	/* the two exact ends, each from its own crossing */
 	if (end_from(ps, pc, sp, ltr ? sp->kl : sp->kr, ltr ? sp->ul : sp->ur, ltr ? sp->vl : sp->vr,
 	             ltr ? sp->xl : sp->xr, xs, &cur)) {
+		/* no exact end (a long walk from an end far off screen): pixel by pixel */
 		ps->n_newton_fail++;
+		ps_pixels(ps, pc, sp);
 		return;
 	}
 	if (n == 0) {
@@ -691,6 +693,7 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	if (end_from(ps, pc, sp, ltr ? sp->kr : sp->kl, ltr ? sp->ur : sp->ul, ltr ? sp->vr : sp->vl,
 	             ltr ? sp->xr : sp->xl, xe, &stk[0])) {
 		ps->n_newton_fail++;
+		ps_pixels(ps, pc, sp);
 		return;
 	}
 	sp_n = 1;
@@ -824,9 +827,9 @@ static int hybrid_render(pl_frame *fr)
 }
 
 const pl_method pl_method_blend = {
-	"blend", PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blend_render, ps_arena_bytes
+	"blend", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blend_render, ps_arena_bytes
 };
 
 const pl_method pl_method_hybrid = {
-	"hybrid", PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, hybrid_render, ps_arena_bytes
+	"hybrid", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, hybrid_render, ps_arena_bytes
 };

@@ -10,7 +10,8 @@
 /* A transparent span waiting for the back-to-front pass. */
 typedef struct ps_tspan {
 	ps_span sp;
-	uint16_t piece;
+	uint16_t piece;              /* or the triangle, for a face */
+	uint8_t face;
 	int64_t key;                 /* depth at the span's middle (farthest first) */
 } ps_tspan;
 
@@ -68,7 +69,7 @@ size_t ps_arena_bytes(const pl_frame *fr)
 		n += PS_MAX_TSPANS * sizeof(ps_tspan) + PL_ARENA_ALIGN;
 	/* the active set: every piece of every patch at once in the worst case (a
 	** conservative bound; the peak is the largest active set) */
-	n += (size_t)pl_scene_prims(s) * per + 64 * 1024;
+	n += (size_t)pl_scene_prims(s) * per + 64 * 1024 + ps_faces_bytes(fr);
 	return n;
 }
 
@@ -109,8 +110,8 @@ void ps_flush(psurf *ps)
 	sp.y = ps->y;
 	sp.x0 = ps->cx0;
 	sp.x1 = ps->cx0 + n;
-	sp.id = ps->cpc->id;
-	sp.mat = &ps->fr->scene->mat[ps->cpc->mat];
+	sp.id = ps->cid;
+	sp.mat = &ps->fr->scene->mat[ps->cmat];
 	sp.array = PL_SPAN_Z | PL_SPAN_NRM | (ps->need_st ? PL_SPAN_ST : 0u) | (ps->crgb_on ? PL_SPAN_RGB : 0u);
 	sp.za = ps->cz;
 	sp.na = ps->cnrm;
@@ -120,8 +121,10 @@ void ps_flush(psurf *ps)
 	ps->cn = 0;
 }
 
-static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
-                 const pl_c15 *rgb, pl_q30 u, pl_q30 v)
+/* One fragment into the chunk: of piece pc, or (pc NULL) of polygon id with
+** material mat. */
+static void frag(psurf *ps, const ps_piece *pc, uint32_t id, uint16_t mat, int32_t x, pl_depth z,
+                 const pl_q30 n[3], const pl_c15 *rgb, pl_q30 u, pl_q30 v)
 {
 	int32_t i;
 	if (x < 0 || x >= ps->fr->width)
@@ -131,7 +134,7 @@ static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
 	ps->crgb_on = rgb != NULL;
 	if (ps->cn) {
 		int next = ps->cdir > 0 ? ps->cx0 + ps->cn : ps->cx0 - ps->cn;
-		if (pc != ps->cpc || ps->cn == PS_CHUNK ||
+		if (pc != ps->cpc || id != ps->cid || ps->cn == PS_CHUNK ||
 		    (x != next && !(ps->cn == 1 && x == ps->cx0 - 1)))
 			ps_flush(ps);
 		else if (ps->cn == 1 && x == ps->cx0 - 1)
@@ -139,6 +142,8 @@ static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
 	}
 	if (!ps->cn) {
 		ps->cpc = pc;
+		ps->cid = id;
+		ps->cmat = mat;
 		ps->cx0 = x;
 		ps->cdir = 1;
 	}
@@ -147,8 +152,14 @@ static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
 	ps->cnrm[3 * i] = n[0];
 	ps->cnrm[3 * i + 1] = n[1];
 	ps->cnrm[3 * i + 2] = n[2];
-	if (ps->need_st)
-		ps_patch_st(pc, u, v, &ps->cst[2 * i], &ps->cst[2 * i + 1]);
+	if (ps->need_st) {
+		if (pc) {
+			ps_patch_st(pc, u, v, &ps->cst[2 * i], &ps->cst[2 * i + 1]);
+		} else {
+			ps->cst[2 * i] = 0;
+			ps->cst[2 * i + 1] = 0;
+		}
+	}
 	if (rgb) {
 		ps->crgb[3 * i] = rgb[0];
 		ps->crgb[3 * i + 1] = rgb[1];
@@ -159,13 +170,19 @@ static void frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
 void ps_frag(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
              pl_q30 u, pl_q30 v)
 {
-	frag(ps, pc, x, z, n, NULL, u, v);
+	frag(ps, pc, pc->id, pc->mat, x, z, n, NULL, u, v);
 }
 
 void ps_frag_rgb(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
                  const pl_c15 rgb[3], pl_q30 u, pl_q30 v)
 {
-	frag(ps, pc, x, z, n, rgb, u, v);
+	frag(ps, pc, pc->id, pc->mat, x, z, n, rgb, u, v);
+}
+
+void ps_frag_face(psurf *ps, uint32_t id, uint16_t mat, int32_t x, pl_depth z, const pl_q30 n[3],
+                  const pl_c15 *rgb)
+{
+	frag(ps, NULL, id, mat, x, z, n, rgb, 0, 0);
 }
 
 /* ---- the frame --------------------------------------------------------------------------- */
@@ -215,11 +232,24 @@ static void collect_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		return;
 	t = &ps->tsp[ps->ntsp++];
 	t->sp = *sp;
+	t->face = 0;
 	t->piece = (uint16_t)((const unsigned char *)pc - ps->pool.base) / PL_POOL_UNIT + 1;
 	pl_fpatch_eval(&pc->fp, sp->ul + (sp->ur - sp->ul) / 2, sp->vl + (sp->vr - sp->vl) / 2, 1, &f);
-	/* W in a common scale (Q16) */
-	t->key = pc->fp.sh >= 16 ? (int64_t)f.d[PL_FD_P][2] * ((int64_t)1 << (pc->fp.sh - 16 > 30 ? 30 : pc->fp.sh - 16))
-	                         : pl_fsar(f.d[PL_FD_P][2], (unsigned)(16 - pc->fp.sh));
+	/* the depth at the middle (monotonic in w: farthest first) */
+	t->key = ps_depth(ps, pc, &f);
+}
+
+/* A transparent face's row, recorded for the back-to-front pass. */
+static void collect_face(psurf *ps, uint16_t h, int64_t key)
+{
+	ps_tspan *t;
+	if (ps->ntsp >= ps->ctsp)
+		return;
+	t = &ps->tsp[ps->ntsp++];
+	memset(&t->sp, 0, sizeof t->sp);
+	t->piece = h;
+	t->face = 1;
+	t->key = pl_camera_depth(&ps->fr->cam, (pl_q16)(key > INT32_MAX ? INT32_MAX : key < 1 ? 1 : key));
 }
 
 static int run_row(psurf *ps)
@@ -227,8 +257,9 @@ static int run_row(psurf *ps)
 	pl_frame *fr = ps->fr;
 	pl_line_begin(fr, ps->y);
 	ps->cmode = PL_PUT_RESOLVE;
-	row_pieces(ps, 0);
+	/* polygons first: cheap, and the patch spans behind them are passed over */
 	ps_row_faces(ps);
+	row_pieces(ps, 0);
 	ps_shade_line(fr);
 	if (ps->tsp) {
 		/* transparent surfaces: spans first, then drawn farthest first */
@@ -241,6 +272,7 @@ static int run_row(psurf *ps)
 		ps->ntsp = 0;
 		row_pieces(ps, 1);
 		ps->xm = xm;
+		ps_collect_faces(ps, collect_face);
 		for (i = 1; i < ps->ntsp; i++) {
 			ps_tspan t = ps->tsp[i];
 			j = i;
@@ -253,7 +285,12 @@ static int run_row(psurf *ps)
 		ps->cmode = PL_PUT_OVER;
 		ps->transparent_pass = 1;
 		for (i = 0; i < ps->ntsp; i++) {
-			const ps_piece *pc = pl_pool_ptr(&ps->pool, ps->tsp[i].piece);
+			const ps_piece *pc;
+			if (ps->tsp[i].face) {
+				ps_draw_face_row(ps, ps->tsp[i].piece);
+				continue;
+			}
+			pc = pl_pool_ptr(&ps->pool, ps->tsp[i].piece);
 			xm->span(ps, pc, &ps->tsp[i].sp);
 			ps_flush(ps);
 		}
@@ -286,6 +323,8 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	}
 	ps.obj_first[s->nobj] = n;
 	ps.nprim = n;
+	if ((err = ps_faces_init(&ps)))
+		return err;
 	if ((err = pl_yscan_init(&ps.ys, fr, n, prim_rows, &ps)))
 		return err;
 	sb = ps_scratch_bytes();

@@ -179,6 +179,7 @@ struct psurf {
 	pl_pool pool;
 	uint32_t nprim;
 	uint32_t *obj_first;             /* first primitive of each object, nobj + 1 */
+	pl_nvec3 **corner;               /* per object: corner normals of a mesh, or NULL */
 	uint16_t active;                 /* first active piece, 0: none */
 	uint16_t faces;                  /* first active polygon, 0: none */
 	int32_t y;                       /* row being built */
@@ -187,7 +188,9 @@ struct psurf {
 	int need_st;
 	int64_t near_q32;                /* the near plane, W in Q32 */
 	/* the fragment chunk (from the arena, before the pool) */
-	const ps_piece *cpc;             /* piece of the chunk */
+	const ps_piece *cpc;             /* piece of the chunk (NULL: a polygon) */
+	uint32_t cid;                    /* its fragment id */
+	uint16_t cmat;                   /* and material */
 	int32_t cx0, cn;                 /* first pixel and count */
 	int cdir;                        /* +1: pixels rise from cx0, -1: fall */
 	int cmode;                       /* PL_PUT_RESOLVE or PL_PUT_OVER */
@@ -344,5 +347,16 @@ int ps_face_rows(const psurf *ps, const pl_object *o, uint32_t f, int32_t *y0, i
 /* Draws the active polygons on the current row (opaque or transparent pass). */
 void ps_row_faces(psurf *ps);
 void ps_retire_faces(psurf *ps);
+/* Transparent polygons on the current row: add(ps, h, key) for each, key = its
+** w (Q16) at the middle of its pixels; ps_draw_face_row() draws one (ps->cmode). */
+void ps_collect_faces(psurf *ps, void (*add)(psurf *ps, uint16_t h, int64_t key));
+void ps_draw_face_row(psurf *ps, uint16_t h);
+/* Corner normals of the meshes that need them (before the scan). */
+int ps_faces_init(psurf *ps);
+/* Arena bytes of the polygons (upper bound). */
+size_t ps_faces_bytes(const pl_frame *fr);
+/* A polygon's fragment into the chunk (rgb: final colour, or NULL). */
+void ps_frag_face(psurf *ps, uint32_t id, uint16_t mat, int32_t x, pl_depth z, const pl_q30 n[3],
+                  const pl_c15 *rgb);
 
 #endif

@@ -309,6 +309,10 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 		int ok, near;
 		pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
 		if (side && it > 0 && ps_sign_s(&p->f) == -side) {
+#ifdef PS_DEBUG
+			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")) && (!getenv("PS_DBG_X") || x >> 16 == atoi(getenv("PS_DBG_X"))))
+				DBG("  solve it %d: crossed the fold at uv %lld %lld\n", it, (long long)p->u * 10000 / PL_Q30_ONE, (long long)p->v * 10000 / PL_Q30_ONE);
+#endif
 			/* crossed the fold: back half way */
 			p->u = pu + (pl_q30)(((int64_t)p->u - pu) / 2);
 			p->v = pv + (pl_q30)(((int64_t)p->v - pv) / 2);
@@ -322,7 +326,7 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 		if (near && last)
 			return 0;        /* the evaluation's noise allows no better */
 #ifdef PS_DEBUG
-		if (pc->id == 6 && ps->y == 80 && x < 87 * 65536 && x > 85 * 65536)
+		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")) && (!getenv("PS_DBG_X") || x >> 16 == atoi(getenv("PS_DBG_X"))))
 			DBG("  solve it %d uv %lld %lld h %lld g %lld w %lld sign %d side %d\n", it, (long long)p->u * 10000 / PL_Q30_ONE, (long long)p->v * 10000 / PL_Q30_ONE, (long long)r.h, (long long)r.g, (long long)r.w, ps_sign_s(&p->f), side);
 #endif
 		if (newton_step(&r, &du, &dv))
@@ -718,7 +722,11 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 #endif
 		u = clamp01((int64_t)u + du);
 		v = clamp01((int64_t)v + dv);
-		if (ps_small(pc, g, w, 12) && du < (1 << 15) && du > -(1 << 15) &&
+		/* converged: within 2^-12 pixel, or at the resolution of the piece's
+		** coefficients (|g| of a unit or two, or 2^-6 pixel after a few steps:
+		** Newton then only dithers around the root) */
+		if ((ps_small(pc, g, w, 12) || ps_abs64(g) <= 2 || (it >= 3 && ps_small(pc, g, w, 6))) &&
+		    du < (1 << 15) && du > -(1 << 15) &&
 		    dv < (1 << 15) && dv > -(1 << 15)) {
 			ok = 1;
 			break;
@@ -943,6 +951,10 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			sp.kl = a->kind;
 			sp.kr = b->kind;
 			sp.side = side;
+#ifdef PS_DEBUG
+			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+				DBG("span reg %d ok %d: %lld..%lld kinds %d %d hidden %d\n", reg, ok, (long long)(sp.xl * 1000 >> 16), (long long)(sp.xr * 1000 >> 16), sp.kl, sp.kr, hidden(ps, pc, &sp));
+#endif
 			if (hidden(ps, pc, &sp))
 				continue;
 			ps->xm->span(ps, pc, &sp);
@@ -982,6 +994,15 @@ int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, un
 				return 0;
 			if (maxstep < 64 * PL_Q16_ONE)
 				maxstep *= 2;
+			continue;
+		}
+		/* near a fold the prediction may overshoot far (x varies as a square
+		** root there): Newton from p itself */
+		q = *p;
+		if (ps_solve(ps, pc, tx, tx == xc ? order : 1, side, 8, &q) == 0) {
+			*p = q;
+			if (tx == xc)
+				return 0;
 			continue;
 		}
 		if (maxstep <= PL_Q16_ONE / 4)
@@ -1029,6 +1050,10 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			err = ps_walk_to(ps, pc, &p, xc, sp->side, 1);
 		}
 		if (err) {
+#ifdef PS_DEBUG
+			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
+				DBG("ps_pixels: start failed kind %d xend %lld xc %lld uv %lld %lld\n", kind, (long long)(xend * 1000 >> 16), (long long)(xc * 1000 >> 16), (long long)p.u * 10000 / PL_Q30_ONE, (long long)p.v * 10000 / PL_Q30_ONE);
+#endif
 			ps->n_newton_fail++;
 			return;
 		}
