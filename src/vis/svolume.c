@@ -52,8 +52,8 @@
 ** Memory (arena, per light): 28 bytes per candidate edge while sorting (borders
 ** of diced patches and faces, and silhouettes inside patches), 64 bytes per
 ** shadow face and 40 per face for the current row; nothing per pixel.
-** arena_bytes counts every edge of every triangle (an upper bound of the
-** candidates; the peak is what is measured).
+** arena_bytes counts the candidates exactly (one pass over the diced scene per
+** light, without memory).
 */
 #include "vis.h"
 
@@ -479,6 +479,100 @@ static size_t scratch_bytes(const pl_frame *fr)
 	return (n + 1) * (n + 1) * sizeof(pl_vec3) + 3 * (n + 1) * (n + 1) + 4 * PL_ARENA_ALIGN;
 }
 
+/* The number of candidates extract() stores for light i, counted without
+** memory (pl_render_arena_bytes() has no arena): a patch's cells are visited in
+** the same grid, each cell's corners evaluated anew, and each grid edge's weight
+** summed from the (at most two) cells it borders -- the same edges, with the
+** same weights, as extract()'s grid arrays give. One byte per column of facings
+** of the cells above (dice <= 256). */
+static size_t count_candidates(const pl_frame *fr, unsigned li)
+{
+	const pl_scene *sc = fr->scene;
+	uint32_t n = fr->opts->dice, k, q, i, j, f;
+	int8_t up[256];
+	size_t cnt = 0;
+	xctx x;
+	memset(&x, 0, sizeof x);
+	x.fr = (pl_frame *)(uintptr_t)fr;  /* read only: extract()'s context type */
+	x.point = fr->shader.kind[li] == PL_LIGHT_POINT;
+	x.L = fr->shader.dir[li];
+	x.Lp = fr->shader.pos[li];
+	if (n > 256)
+		return 0;
+	for (k = 0; k < sc->nobj; k++) {
+		const pl_object *o = &sc->obj[k];
+		if (o->mesh) {
+			const pl_mesh *m = o->mesh;
+			for (f = 0; f < m->nface; f++) {
+				uint32_t a = m->face_start[f], b = m->face_start[f + 1], c;
+				pl_vec3 v0, v1, v2;
+				if (b - a < 3 || pl_camera_to_eye(&fr->cam, m->pos[m->vidx[a]], &v0) ||
+				    pl_camera_to_eye(&fr->cam, m->pos[m->vidx[a + 1]], &v1))
+					continue;
+				for (c = a + 2; c < b; c++) {
+					pl_q30 nn[3];
+					int fc;
+					if (pl_camera_to_eye(&fr->cam, m->pos[m->vidx[c]], &v2))
+						break;
+					fc = facing(&x, v0, v1, v2, nn);
+					if (fc)
+						cnt += (size_t)!vec_eq(v0, v1) + !vec_eq(v1, v2) + !vec_eq(v2, v0);
+					v1 = v2;
+				}
+			}
+			continue;
+		}
+		for (q = 0; q < o->patches->n; q++) {
+			const pl_patch *p = &o->patches->patch[q];
+			memset(up, 0, sizeof up);
+			for (i = 0; i < n; i++) {
+				int prev_f2 = 0;
+				pl_vec3 lc = { 0, 0, 0 }, ld = { 0, 0, 0 };
+				for (j = 0; j < n; j++) {
+					pl_vec3 g4[4];
+					pl_nvec3 nw;
+					pl_q30 st[2], nn[3];
+					int c, f1, f2, w;
+					static const uint8_t ci[4] = { 0, 1, 1, 0 }, cj[4] = { 0, 0, 1, 1 };
+					for (c = 0; c < 4; c++) {
+						pl_vec3 pw;
+						pl_dice_point(p, n, i + ci[c], j + cj[c], &pw, &nw, st);
+						if (pl_camera_to_eye(&fr->cam, pw, &g4[c]))
+							return 0;
+					}
+					/* a = g4[0], b = g4[1], c = g4[2], d = g4[3] */
+					f1 = facing(&x, g4[0], g4[1], g4[2], nn);
+					f2 = facing(&x, g4[0], g4[2], g4[3], nn);
+					/* along s, (i, j)-(i+1, j): this cell's a -> b, the left one's c -> d */
+					w = edge_w(f1, g4[0], g4[1]) + edge_w(prev_f2, g4[1], g4[0]);
+					cnt += w && !vec_eq(g4[0], g4[1]);
+					/* along t, (i, j)-(i, j+1): the cell above's b -> c, this d -> a */
+					w = edge_w(up[j], g4[0], g4[3]) + edge_w(f2, g4[3], g4[0]);
+					cnt += w && !vec_eq(g4[0], g4[3]);
+					/* the diagonal */
+					w = edge_w(f1, g4[2], g4[0]) + edge_w(f2, g4[0], g4[2]);
+					cnt += w && !vec_eq(g4[0], g4[2]);
+					/* the last row's t-edges (i = n) have this cell's b -> c alone */
+					if (i == n - 1) {
+						w = edge_w(f1, g4[1], g4[2]);
+						cnt += w && !vec_eq(g4[1], g4[2]);
+					}
+					up[j] = (int8_t)f1;
+					prev_f2 = f2;
+					lc = g4[2];
+					ld = g4[3];
+				}
+				/* the last column's s-edge (j = n): the row's last cell's c -> d */
+				{
+					int w = edge_w(prev_f2, lc, ld);
+					cnt += w && !vec_eq(lc, ld);
+				}
+			}
+		}
+	}
+	return cnt;
+}
+
 /* Candidate edges at most: every edge of every triangle (patches: the grid's). */
 static size_t max_candidates(const pl_frame *fr)
 {
@@ -502,8 +596,12 @@ static size_t max_candidates(const pl_frame *fr)
 
 static size_t volume_bytes(const pl_frame *fr)
 {
-	return sizeof(svol) + PL_ARENA_ALIGN + scratch_bytes(fr) +
-	       (size_t)fr->shader.n * light_bytes(max_candidates(fr));
+	size_t b = sizeof(svol) + PL_ARENA_ALIGN + scratch_bytes(fr);
+	unsigned i;
+	for (i = 0; i < fr->shader.n; i++)
+		b += fr->opts->dice <= 256 ? light_bytes(count_candidates(fr, i))
+		                           : light_bytes(max_candidates(fr));
+	return b;
 }
 
 static void volume_vis(const pl_shadow *sh, const pl_frame *fr, int32_t px, int32_t py,
