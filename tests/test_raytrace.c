@@ -491,6 +491,63 @@ static void test_order(void)
 	pl_file_scene_free(&fs);
 }
 
+/* ---- antialiasing ---- */
+
+static void test_aa(void)
+{
+	static const double eye[3] = { 6, -9, 6 }, at[3] = { 0, 0, 1 };
+	pl_file_scene fs;
+	pl_view v;
+	pl_render_opts o;
+	frame a, b, c;
+	long away = 0, same_id = 0, close = 0, mid = 0;
+	int x, y;
+	memset(&a, 0, sizeof a);
+	memset(&b, 0, sizeof b);
+	memset(&c, 0, sizeof c);
+	if (load(&fs, "tests/data/teapot.bpt", "tests/data/checker.obj")) {
+		CHECK(0);
+		return;
+	}
+	CHECK(world_view(&fs, eye, at, 40, 120, 90, 1, 60, &v) == 0);
+	pl_render_opts_default(&o);
+	o.method = &pl_method_raytrace;
+	CHECK(render(&fs.scene, &v, &o, PL_ORDER_RASTER, &a, NULL) == 0);
+	o.aa = 4;
+	CHECK(render(&fs.scene, &v, &o, PL_ORDER_RASTER, &b, NULL) == 0);
+	CHECK(render(&fs.scene, &v, &o, PL_ORDER_INTERLACED, &c, NULL) == 0);
+	for (y = 1; a.id && b.id && y < 89; y++)
+		for (x = 1; x < 119; x++) {
+			int i = y * 120 + x, dx, dy, inner = 1, k, d = 0;
+			for (dy = -1; dy <= 1; dy++)
+				for (dx = -1; dx <= 1; dx++)
+					inner &= a.id[i + dy * 120 + dx] == a.id[i];
+			for (k = 0; k < 3; k++) {
+				int e = abs((int)a.rgb[3 * i + k] - (int)b.rgb[3 * i + k]);
+				if (e > d)
+					d = e;
+			}
+			if (!inner) {
+				/* on an id border: some pixel gets a colour strictly between */
+				mid += d > 8;
+				continue;
+			}
+			away++;
+			same_id += a.id[i] == b.id[i];
+			close += d <= 12;
+		}
+	printf("  aa 4: away from id borders %ld px, ids equal on %ld, colour within 12/255 on "
+	       "%ld; %ld border px changed by antialiasing\n", away, same_id, close, mid);
+	CHECK(away > 5000 && same_id == away);
+	CHECK(close >= away * 0.995);
+	CHECK(mid > 100);
+	CHECK(b.rgb && c.rgb && memcmp(b.rgb, c.rgb, 120 * 90 * 3) == 0);
+	frame_free(&a);
+	frame_free(&b);
+	frame_free(&c);
+	pl_file_scene_free(&fs);
+}
+
 /* ---- the command line ---- */
 
 /* Runs $PL_BIN/plrender (default build/bin) with args; its exit status. */
@@ -548,6 +605,7 @@ int main(void)
 	RUN(test_mirror);
 	RUN(test_prism);
 	RUN(test_order);
+	RUN(test_aa);
 	RUN(test_cli);
 	return pl_test_report();
 }

@@ -52,7 +52,9 @@
 **
 ** Output: each row's colours, ids, depths and primary-hit normals go through the
 ** pipeline as DIRECT spans (arrays of colour, depth and normal), so --id-out and
-** --normal-out see the primary hit. Rows are traced in the port's order (each row
+** --normal-out see the primary hit. Antialiasing (opts->aa = N > 1): N rays a
+** pixel on the buffer methods' N-rooks pattern, colours averaged; the primary hit
+** is the centre ray's (or, where it misses, the first sample's that hits). Rows are traced in the port's order (each row
 ** on its own: interlaced output equals raster output).
 **
 ** Memory (arena): 32 bytes per primitive (items) + up to 64 per primitive (tree
@@ -1079,6 +1081,32 @@ static int rt_setup(rt *x, pl_frame *fr)
 	return 0;
 }
 
+/* The eye ray through image point (ix, iy) (Q16 pixels): eye space
+** ((ix - cx) / F, -(iy - cy) / F, -1), then into working space; *cw is its
+** direction's cosine with the view axis (w per unit of distance, Q30). */
+static void eye_ray(const pl_camera *cam, pl_q16 ix, pl_q16 iy, rray *r, pl_nvec3 *de,
+                    int64_t *cw)
+{
+	pl_nvec3 d;
+	*de = unit64((int64_t)ix - cam->cx, (int64_t)cam->cy - iy, -(int64_t)cam->focal);
+	d = pl_camera_dir_from_eye(cam, *de);
+	*cw = -(int64_t)de->z;
+	if (*cw < 1)
+		*cw = 1;   /* (a view axis cosine below 2^-30: absurd focal lengths) */
+	d = unit64(d.x, d.y, d.z);
+	ray_init(r, cam->eye, d, ((int64_t)cam->znear << 30) / *cw, ((int64_t)cam->zfar << 30) / *cw);
+}
+
+static uint32_t gcd32(uint32_t a, uint32_t b)
+{
+	while (b) {
+		uint32_t t = a % b;
+		a = b;
+		b = t;
+	}
+	return a;
+}
+
 static int raytrace_render(pl_frame *fr)
 {
 	rt x;
@@ -1088,10 +1116,9 @@ static int raytrace_render(pl_frame *fr)
 	pl_q30 *nrm, *st;
 	uint16_t *id;
 	int32_t k;
+	uint32_t N = fr->opts->aa > 1 ? fr->opts->aa : 1, g, smp;
 	int err;
 	const pl_camera *cam = &fr->cam;
-	if (fr->opts->aa > 1)
-		return PL_ERR_UNSUPPORTED;
 	if ((err = rt_setup(&x, fr)))
 		return err;
 	rgb = pl_arena_array(fr->arena, 3 * w, sizeof *rgb);
@@ -1101,25 +1128,50 @@ static int raytrace_render(pl_frame *fr)
 	st = pl_arena_array(fr->arena, 2 * w, sizeof *st);
 	if (!rgb || !z || !nrm || !id || !st)
 		return PL_ERR_NOMEM;
+	/* antialiasing: N samples a pixel on the N-rooks pattern the buffer methods
+	** use (x offsets (s + 1/2) / N, y offsets ((g s mod N) + 1/2) / N), their
+	** colours averaged; ids, normals and depth from the ray through the centre */
+	for (g = (N * 618 + 500) / 1000; g > 1 && gcd32(g, N) != 1; g--)
+		;
+	if (g < 1)
+		g = 1;
 	for (k = 0; k < fr->height; k++) {
 		int32_t y = pl_frame_row(fr, k), xx, x0;
 		pl_line_begin(fr, y);
 		for (xx = 0; xx < fr->width; xx++) {
-			/* the eye ray through the pixel centre, eye space ((ix - cx) / F,
-			** -(iy - cy) / F, -1), then into working space */
 			pl_q16 ix = xx * PL_Q16_ONE + PL_Q16_ONE / 2, iy = y * PL_Q16_ONE + PL_Q16_ONE / 2;
-			pl_nvec3 de = unit64((int64_t)ix - cam->cx, (int64_t)cam->cy - iy, -(int64_t)cam->focal);
-			pl_nvec3 d = pl_camera_dir_from_eye(cam, de);
-			int64_t cw = -(int64_t)de.z, out[3];     /* w per unit distance, Q30 */
-			if (cw < 1)
-				cw = 1;   /* (a view axis cosine below 2^-30: absurd focal lengths) */
+			pl_nvec3 de;
+			int64_t cw, out[3], sum[3] = { 0, 0, 0 };
 			rray r;
 			rhit h;
 			int c;
-			d = unit64(d.x, d.y, d.z);
-			ray_init(&r, cam->eye, d, ((int64_t)cam->znear << 30) / cw,
-			         ((int64_t)cam->zfar << 30) / cw);
-			trace(&x, &r, x.depth, 0, PL_Q30_ONE, out, &h);
+			eye_ray(cam, ix, iy, &r, &de, &cw);
+			trace(&x, &r, N > 1 ? 0 : x.depth, 0, PL_Q30_ONE, out, &h);
+			if (N > 1) {
+				/* the centre ray gave the primary hit; the samples give the colour */
+				for (smp = 0; smp < N; smp++) {
+					pl_q16 ox = (pl_q16)(((2 * (int64_t)smp + 1) * (PL_Q16_ONE / 2)) / N) - PL_Q16_ONE / 2;
+					pl_q16 oy = (pl_q16)(((2 * (int64_t)((g * smp) % N) + 1) * (PL_Q16_ONE / 2)) / N) -
+					            PL_Q16_ONE / 2;
+					rray rs;
+					pl_nvec3 ds;
+					int64_t cs, o2[3];
+					rhit hs;
+					eye_ray(cam, ix + ox, iy + oy, &rs, &ds, &cs);
+					trace(&x, &rs, x.depth, 0, PL_Q30_ONE, o2, &hs);
+					for (c = 0; c < 3; c++)
+						sum[c] += o2[c] < 0 ? 0 : o2[c] > PL_C_ONE ? PL_C_ONE : o2[c];
+					if (!h.id && hs.id) {
+						/* the centre missed: the pixel shows the first sample's hit */
+						h = hs;
+						r = rs;
+						de = ds;
+						cw = cs;
+					}
+				}
+				for (c = 0; c < 3; c++)
+					out[c] = (sum[c] + N / 2) / N;
+			}
 			id[xx] = (uint16_t)h.id;
 			for (c = 0; c < 3; c++)
 				rgb[3 * xx + c] = (pl_c15)(out[c] < 0 ? 0 : out[c] > PL_C_ONE ? PL_C_ONE : out[c]);
