@@ -108,6 +108,8 @@ typedef struct ropts {
 	unsigned order;         /* blend/hybrid --blend-order, 0 = default */
 	unsigned curves;        /* whitted --curves */
 	unsigned aa;
+	unsigned dice;          /* polygon methods, 0 = default */
+	pl_shading shade;       /* 0 = default */
 	pl_order porder;
 	pl_format fmt;
 	int aux;                /* capture with (s, t) */
@@ -137,6 +139,10 @@ static int render(const pl_scene *sc, const pl_view *v, const ropts *ro, capture
 	o.curves = ro->curves;
 	if (ro->aa)
 		o.aa = ro->aa;
+	if (ro->dice)
+		o.dice = ro->dice;
+	if (ro->shade)
+		o.shading = ro->shade;
 	if (cap) {
 		o.aux = cap_line;
 		o.aux_ctx = cap;
@@ -195,7 +201,7 @@ static int world_view(const pl_file_scene *fs, const double eye[3], const double
 
 typedef struct figures {
 	long away_obj, agree_obj, nn, union_px, cover_bad;
-	double agree_pct, cover_pct, n_mean, n_p99, n_max, sil_px;
+	double agree_pct, cover_pct, n_mean, n_p99, n_max, sil_px, sil_max;
 	long rows_bad, flipped;
 } figures;
 
@@ -290,6 +296,8 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 					}
 			}
 			sil += best == 99 ? 8 : best - 0.5;
+			if ((best == 99 ? 8 : best - 0.5) > f->sil_max)
+				f->sil_max = best == 99 ? 8 : best - 0.5;
 			nsil++;
 		}
 		if (!away[i] || !hh->id)
@@ -303,10 +311,17 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 			nr[0] = c->nrm[3 * i] / 32768.0;
 			nr[1] = c->nrm[3 * i + 1] / 32768.0;
 			nr[2] = c->nrm[3 * i + 2] / 32768.0;
-			ang[f->nn++] = rc_angle_deg(nr, hh->n);
 			rc_camera_to_eye(rcam, hh->p, pe);
-			if (nr[0] * -pe[0] + nr[1] * -pe[1] + nr[2] * -pe[2] < 0)
+			if (nr[0] * -pe[0] + nr[1] * -pe[1] + nr[2] * -pe[2] < 0) {
+				/* facing away: counted (the exact methods' fragments are turned
+				** towards the viewer), and measured as a direction (Gouraud's
+				** fragments keep their interpolated normals unturned) */
 				f->flipped++;
+				nr[0] = -nr[0];
+				nr[1] = -nr[1];
+				nr[2] = -nr[2];
+			}
+			ang[f->nn++] = rc_angle_deg(nr, hh->n);
 		}
 	}
 	if (f->nn) {
@@ -857,10 +872,78 @@ static void test_arena(void)
 	}
 }
 
-int main(void)
+/* --measure SCENE WxH ALGO SHADE [--fit] [--dice N] [--tol DEG] [--blend-order N]
+** [--curves N]: the accuracy of one render against the ray cast, one line of
+** key=value (tests/bench.sh joins it to the instruction counts). The camera is
+** the foundation's (eye (0, -8, 4), at (0, 0, 1.2)) or, with --fit, plrender's
+** default (pl_view_fit). */
+static int measure_main(int argc, char **argv)
+{
+	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
+	const char *paths[1];
+	refscene r;
+	ropts o;
+	figures f;
+	pl_stats st;
+	int w, h, i, fit = 0, err;
+	if (argc < 6 || sscanf(argv[3], "%dx%d", &w, &h) != 2) {
+		fprintf(stderr, "usage: %s --measure SCENE WxH ALGO SHADE [options]\n", argv[0]);
+		return 2;
+	}
+	memset(&o, 0, sizeof o);
+	o.algo = argv[4];
+	o.shade = strcmp(argv[5], "flat") == 0 ? PL_SHADE_FLAT : strcmp(argv[5], "gouraud") == 0 ? PL_SHADE_GOURAUD :
+	          strcmp(argv[5], "phong") == 0 ? PL_SHADE_PHONG : PL_SHADE_DEFAULT;
+	for (i = 6; i < argc; i++) {
+		if (strcmp(argv[i], "--fit") == 0)
+			fit = 1;
+		else if (strcmp(argv[i], "--dice") == 0 && i + 1 < argc)
+			o.dice = (unsigned)atoi(argv[++i]);
+		else if (strcmp(argv[i], "--tol") == 0 && i + 1 < argc)
+			o.tol = atof(argv[++i]);
+		else if (strcmp(argv[i], "--blend-order") == 0 && i + 1 < argc)
+			o.order = (unsigned)atoi(argv[++i]);
+		else if (strcmp(argv[i], "--curves") == 0 && i + 1 < argc)
+			o.curves = (unsigned)atoi(argv[++i]);
+		else {
+			fprintf(stderr, "measure: unknown option %s\n", argv[i]);
+			return 2;
+		}
+	}
+	paths[0] = argv[2];
+	err = fit ? ref_setup_fit(&r, "measure", paths, 1, w, h)
+	          : ref_setup(&r, "measure", paths, 1, eye, at, up, 35, w, h, 1, 40);
+	if (err) {
+		fprintf(stderr, "measure: cannot set up %s\n", argv[2]);
+		return 1;
+	}
+	{
+		capture c;
+		if (cap_init(&c, w, h))
+			return 1;
+		o.aux = 1;
+		memset(&st, 0, sizeof st);
+		err = render(&r.fs.scene, &r.view, &o, &c, NULL, &st);
+		if (err) {
+			fprintf(stderr, "measure: %s\n", pl_err_str(err));
+			return 1;
+		}
+		compare(&r.img, r.away, &c, &r.rcam, &f, "measure");
+		cap_free(&c);
+	}
+	printf("agree=%.3f coverage=%.3f cover_bad=%ld union=%ld sil_mean=%.2f sil_max=%.1f "
+	       "n_mean=%.4f n_p99=%.4f n_max=%.3f\n", f.agree_pct, f.cover_pct, f.cover_bad, f.union_px,
+	       f.sil_px, f.sil_max, f.n_mean, f.n_p99, f.n_max);
+	ref_free(&r);
+	return 0;
+}
+
+int main(int argc, char **argv)
 {
 	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
 	clock_t t0 = clock();
+	if (argc > 1 && strcmp(argv[1], "--measure") == 0)
+		return measure_main(argc, argv);
 	CHECK(ref_setup(&teapot, "teapot", teapot_path, 1, eye, at, up, 35, 320, 240, 1, 40) == 0);
 	printf("  reference teapot 320x240: %ld surface px, %.2f s\n", teapot.img.hits,
 	       (double)(clock() - t0) / CLOCKS_PER_SEC);
