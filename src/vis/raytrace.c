@@ -27,9 +27,11 @@
 ** against the exact ray cast measures.
 **
 ** Intersections, all integer:
-**   - a bounding-volume hierarchy over the primitives (mesh faces and patches, by
-**     their bounds: a patch's Bezier control hull's), median split on the longest
-**     axis, built in the arena; traversed nearest box first, slab tests in Q16;
+**   - a bounding-volume hierarchy over mesh faces and patch pieces (each patch
+**     split into 4 x 4 pieces once per frame; a piece's bounds are those of its
+**     Bezier control hull), median split on the longest axis, built in the
+**     arena; traversed nearest box first, each box tested once, slab tests in
+**     Q16 by the ray's reciprocal;
 **   - polygons: the plane of the face (its Newell normal, kept per face) gives
 **     the distance; the ray is inside when its direction has one sign against
 **     every edge's plane through the ray origin (d . (A x B), the edge's
@@ -54,12 +56,15 @@
 ** pipeline as DIRECT spans (arrays of colour, depth and normal), so --id-out and
 ** --normal-out see the primary hit. Antialiasing (opts->aa = N > 1): N rays a
 ** pixel on the buffer methods' N-rooks pattern, colours averaged; the primary hit
-** is the centre ray's (or, where it misses, the first sample's that hits). Rows are traced in the port's order (each row
-** on its own: interlaced output equals raster output).
+** is the centre ray's (or, where it misses, the first sample's that hits).
+** Rows are traced in the port's order (each row on its own: interlaced output
+** equals raster output).
 **
-** Memory (arena): 32 bytes per primitive (items) + up to 64 per primitive (tree
-** nodes) + 16 per mesh face (normals) + about 22 bytes per pixel of one row + a
-** subdivision stack of 3 * 12 + 4 pieces (208 bytes each). No frame buffer.
+** Memory (arena), per leaf (a mesh face, or one of a patch's 4^PL_RT_PATCH_LEVEL
+** pieces): 36 bytes (item) + 200 (the piece's control points) + 64 (two tree
+** nodes); per mesh face 12 (its normal) and per corner 12 (averaged normals);
+** 32 bytes per pixel of one row, and a subdivision stack of 3 * 12 + 4
+** pieces (208 bytes each). No frame buffer: 180 KB for the teapot.
 */
 #include "vis.h"
 
