@@ -506,6 +506,17 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 		blend_setup(a->u, b->u, sgn * a->u1, sgn * b->u1, a->u2, b->u2, L, order, FB, as[0]);
 		blend_setup(a->v, b->v, sgn * a->v1, sgn * b->v1, a->v2, b->v2, L, order, FB, as[1]);
 	}
+#ifdef PS_EVIDENCE
+	ps_pt ev_p;
+	int ev_side, ev_ok = 1;
+	int64_t ev_max = 0;
+	ev_p.u = a->u;
+	ev_p.v = a->v;
+	ev_p.x = a->x;
+	pl_fpatch_eval(&pc->fp, a->u, a->v, 1, &ev_p.f);
+	ev_p.order = 1;
+	ev_side = ps_sign_s(&ev_p.f);
+#endif
 	for (i = 0; i < L; i++) {
 		pl_q30 n[3];
 		int64_t s2, r;
@@ -546,12 +557,38 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 			blend_step(as[0], no);
 			blend_step(as[1], no);
 		}
+#ifdef PS_EVIDENCE
+		if (i > 0 && ev_ok) {
+			/* the exact normal at this pixel: the blend's actual error (chord of
+			** the angle, Q30 radians) */
+			pl_q30 ne[3];
+			pl_depth ze;
+			if (ps_exact_point(ps, pc, (int64_t)(x0 + step * i) * PL_Q16_ONE + PL_Q16_ONE / 2, ev_side, &ev_p,
+			                   ne, &ze) == 0) {
+				int64_t d0 = (int64_t)n[0] - ne[0], d1 = (int64_t)n[1] - ne[1], d2 = (int64_t)n[2] - ne[2];
+				int64_t e = (int64_t)pl_isqrt64((uint64_t)(d0 * d0 + d1 * d1 + d2 * d2));
+				if (e > ev_max)
+					ev_max = e;
+			} else {
+				ev_ok = 0;
+			}
+		}
+#endif
 		ps_frag(ps, pc, x0 + step * i, i == 0 ? (pl_depth)(a->z >> 16) : z, n, i == 0 ? a->u : u,
 		        i == 0 ? a->v : v);
 		for (k = 0; k < 3; k++)
 			blend_step(an[k], no);
 		blend_step(az, 3);
 	}
+#ifdef PS_EVIDENCE
+	if (ev_ok && L >= 2) {
+		int64_t est[3];
+		estimates(a, b, L, step, est);
+		fprintf(stderr, "EV tol %lld order %u L %d e1 %lld e3 %lld e5 %lld actual %lld\n",
+		        (long long)((const hyb *)ps->mctx)->tol, order, L, (long long)est[0], (long long)est[1],
+		        (long long)est[2], (long long)ev_max);
+	}
+#endif
 }
 
 static void emit_exact(psurf *ps, const ps_piece *pc, const endd *e, int32_t x)
@@ -610,9 +647,12 @@ static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, i
 	int64_t est[3], zt;
 	unsigned m = h->order <= 1 ? 1 : h->order <= 3 ? 2 : 3;
 	estimates(a, b, L, step, est);
-	*err = est[m - 1];
-	if (m == 3)
-		*err *= 3;                /* the quintic's estimate is a ratio: a safety of 3 */
+	/* the linear blend: its difference to the cubic; the cubic and the quintic:
+	** the cubic's difference to the quintic, e3 (the quintic's own next term needs
+	** N''', which the end data do not have; the series-ratio extrapolation
+	** e3^2 / e1 proved unreliable, README "The hybrid criterion"), with a
+	** safety of 5 / 4 */
+	*err = (m == 1 ? est[0] : est[1]) + (m == 1 ? est[0] : est[1]) / 4;
 #ifdef PS_DEBUG
 	{
 		static int shown;
