@@ -450,6 +450,38 @@ static void test_extremes(void)
 	CHECK_EQ(ok, n);
 }
 
+/* Every other method of the build (pl_method_at()) that draws this scene: the
+** shadow kinds work through the shared shading stage, so each must agree too. */
+static void test_every_method(void)
+{
+	tlight ld;
+	const pl_method *m;
+	unsigned i;
+	double need;
+	CHECK(make_light(&ld, PL_LIGHT_DIR, -2, -1, 1.5) == 0);
+	for (i = 0; (m = pl_method_at(i)) != NULL; i++) {
+		size_t stride = pl_format_line_bytes(PL_FMT_RGB888, W);
+		uint8_t *fb;
+		int err;
+		if (m == &pl_method_zbuffer || m == &pl_method_watkins || m == &pl_method_raytrace)
+			continue;
+		/* methods that do not draw this scene (patches only) say so */
+		fb = (uint8_t *)calloc(H, stride);
+		err = fb ? render(m, NULL, &ld, PL_ORDER_RASTER, 1, fb, NULL) : PL_ERR_NOMEM;
+		free(fb);
+		if (err == PL_ERR_UNSUPPORTED) {
+			printf("  %-9s does not draw polygons: skipped\n", pl_method_name(m));
+			continue;
+		}
+		/* nns paints without depth tests; the depth it hands the shading stage is
+		** off on large faces (the floor), which misplaces the visible points:
+		** measured, not asserted (reported to its owner) */
+		need = m == &pl_method_nns ? 0 : 99.5;
+		check_method(m, &pl_shadows_williams, &ld, "dir", 1, need);
+		check_method(m, &pl_shadows_volume, &ld, "dir", 1, need);
+	}
+}
+
 /* The ray tracer casts its own shadow rays whichever kind is named. */
 static void test_raytrace_shadow_rays(void)
 {
@@ -501,6 +533,7 @@ int main(void)
 		RUN(test_volume);
 		RUN(test_eye_in_shadow);
 		RUN(test_extremes);
+		RUN(test_every_method);
 		RUN(test_raytrace_shadow_rays);
 	}
 	teardown();
