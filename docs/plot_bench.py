@@ -175,7 +175,9 @@ def main():
                 col = next((c for _, t, c in FAMILIES if t(r['algo'], r['shade'], r['opts'])), None)
                 if col is None:
                     continue
-                cv.circle(X(r['ipp']), Y(max(r[key], 10 ** ymin)), 6 if filled else 4, col, filled)
+                v = min(max(r[key], 10 ** ymin), 10 ** ymax)    # off scale: on the frame
+                xv = min(max(r['ipp'], 10 ** xmin), 10 ** xmax)
+                cv.circle(X(xv), Y(v), 6 if filled else 4, col, filled)
     # legend
     lx, ly = W - 200, top + 10
     cv.rect(lx - 10, ly - 10, W - 8, ly + 24 * len(FAMILIES) + 60, (250, 250, 250))

@@ -820,6 +820,68 @@ static void test_transparent(void)
 	pl_file_scene_free(&fs);
 }
 
+/* --aa N: sub-rows with N-rooks offsets, still streaming (no frame buffer),
+** interlaced == raster, and against the z-buffer's N-sample supersampling of a
+** fine dicing (the buffer methods' reference); the transparent plane too. */
+static void test_aa(void)
+{
+	static const double eye[3] = { 0, -8, 4 }, at[3] = { 0, 0, 1.2 }, up[3] = { 0, 0, 1 };
+	static const char *const paths[] = { "tests/data/teapot.bpt", "build/test_pm_tplane.obj" };
+	static const char *const algos[] = { "pixel", "hybrid", "blend", "blinn", "whitted" };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240, sc;
+	size_t n = (size_t)w * (size_t)h * 3;
+	for (sc = 0; sc < 2; sc++) {
+		pl_file_scene fs;
+		pl_view v;
+		uint8_t *ref = malloc(n), *a = malloc(n), *b = malloc(n);
+		unsigned k;
+		if (!ref || !a || !b || (sc == 1 && write_plane("build/test_pm_tplane.obj", "build/test_pm_tplane.mtl", 0.5)) ||
+		    load(&fs, paths, sc ? 2u : 1u)) {
+			CHECK(0);
+			free(ref); free(a); free(b);
+			continue;
+		}
+		world_view(&fs, eye, at, up, 35, w, h, 1, 40, &v);
+		{
+			/* the reference: the z-buffer's supersampling; with the transparent plane
+			** (whose supersampling composites layers over opaque surfaces only, the
+			** plane over the background is lost) the exact method without aa */
+			ropts o;
+			memset(&o, 0, sizeof o);
+			o.algo = sc ? "pixel" : "zbuffer";
+			o.dice = 16;
+			o.aa = sc ? 0 : 4;
+			CHECK(render(&fs.scene, &v, &o, NULL, ref, NULL) == 0);
+		}
+		for (k = 0; k < sizeof algos / sizeof algos[0]; k++) {
+			ropts o;
+			pl_stats st;
+			double over, mean;
+			memset(&o, 0, sizeof o);
+			o.algo = algos[k];
+			o.aa = 4;
+			o.porder = PL_ORDER_RASTER;
+			memset(&st, 0, sizeof st);
+			CHECK(render(&fs.scene, &v, &o, NULL, a, &st) == 0);
+			CHECK_EQ(st.framebuffer, 0);
+			o.porder = PL_ORDER_INTERLACED;
+			CHECK(render(&fs.scene, &v, &o, NULL, b, NULL) == 0);
+			CHECK_MSG(memcmp(a, b, n) == 0, "aa %s: interlaced differs", algos[k]);
+			mean = frame_diff(a, ref, n, 24, &over);
+			printf("  aa 4%s %-8s vs %s: mean |d| %.3f, %.3f %% of channels off by > 24, arena %zu\n",
+			       sc ? " (transparent plane)" : "", algos[k], sc ? "pixel without aa" : "z-buffer dice 16 aa 4",
+			       mean, over, st.arena_peak);
+			if (k < 2)
+				CHECK_MSG(mean < 1.0 && over < (sc ? 2.0 : 1.0), "aa %s: mean %.3f, %.3f %% off", algos[k], mean,
+				          over);
+		}
+		free(ref);
+		free(a);
+		free(b);
+		pl_file_scene_free(&fs);
+	}
+}
+
 /* Hard views: the lid knob and the bottom (collapsed edges) from close by,
 ** patches edge-on, the eye between the spout and the body (patches behind
 ** the eye, cut by the near plane), the teapot half off screen. */
@@ -956,6 +1018,7 @@ int main(int argc, char **argv)
 	RUN(test_teacup_teaspoon);
 	RUN(test_mixed);
 	RUN(test_transparent);
+	RUN(test_aa);
 	RUN(test_hard_views);
 	ref_free(&teapot);
 	(void)SMALL;

@@ -16,21 +16,25 @@
 **
 **   Hermite interpolation of order 2m-1 over [0, L] has the error
 **   f(x) - p(x) = f^(2m)(xi) / (2m)! x^m (x - L)^m, so the order-m blend's error
-**   is the difference between it and the order m+2 blend, up to terms of a higher
-**   order; the quintic and cubic blends of one subspan differ by
+**   is, to leading order, its difference to the next blend (order m + 2) built
+**   from more end data; the quintic and cubic blends of one subspan differ by
 **     p5 - p3 = u^2 (1 - u)^2 [(1 - u) C + u D],
 **     C = 2 d0 + d1 + e0 / 2 - 3 (N1 - N0),  D = -d0 - 2 d1 + e1 / 2 + 3 (N1 - N0),
-**   (d = L N', e = L^2 N'', u = x / L), at most 0.0346 (|C| + |D|) (max of
-**   u^2 (1 - u)^3 = 108 / 3125), and the cubic and linear ones by
+**   (d = L N', e = L^2 N'', u = x / L), at most e3 = (108 / 3125) (|C| + |D|)
+**   (max of u^2 (1 - u)^3), and the cubic and linear ones by
 **     p3 - p1 = u (1 - u) [(1 - u) A + u B],  A = d0 - (N1 - N0),  B = (N1 - N0) - d1,
-**   at most (4 / 27) (|A| + |B|). For an analytic normal with radius of
-**   convergence R along the row, these terms scale as (L / 2R)^2m, so the quintic's
-**   own error is estimated by e5 = e3^2 / e1 (the next factor of the series).
-**   A subspan is accepted when its order's estimate is below the tolerance, and
-**   the next one's length follows from the same scaling: L' = L (tol / e)^(1/2m).
-**   The default order is the quintic: the end data cost the same for all orders
-**   that are checked (N'' is needed to estimate the cubic's error), and the
-**   quintic's subspans are the longest.
+**   at most e1 = (4 / 27) (|A| + |B|), per component of the normal.
+**   A subspan of the linear blend is accepted when 5/4 e1 <= tol, of the cubic or
+**   the quintic when 5/4 e3 <= tol: e3 estimates the cubic's error (measured
+**   actual / e3: median 0.73, 99th percentile 1.0) and bounds the quintic's,
+**   whose own next term would need N''' (measured actual / e3 for the quintic:
+**   median 0.2, 99th percentile 1.1-2.5). Besides, a subspan is no longer than its
+**   distance to a fold end of the span (the normal has a square-root branch
+**   point at a fold: the blending series converges only inside that radius), and
+**   the depth blend's own estimate stays within 2^-14 of B / w. Spans are cut in
+**   halves until every piece passes. The default order is the quintic: the end
+**   data are the same for every order that is checked (N'' is needed for e3),
+**   the subspans the same as the cubic's, the error about five times smaller.
 */
 #include "psurf.h"
 #if defined(PS_EVIDENCE) || defined(PS_DEBUG)

@@ -58,6 +58,15 @@ static int has_transparent(const pl_scene *s)
 	return 0;
 }
 
+/* Sub-rows per row: opts->aa, at most what keeps (sub-)row numbers in 16 bits. */
+static int32_t aa_rows(const pl_frame *fr)
+{
+	int32_t n = fr->opts->aa > 1 ? (int32_t)fr->opts->aa : 1;
+	if (n > 1 && (int64_t)n * fr->height > 32000)
+		n = (int32_t)(32000 / fr->height);
+	return n < 1 ? 1 : n;
+}
+
 size_t ps_arena_bytes(const pl_frame *fr)
 {
 	const pl_scene *s = fr->scene;
@@ -70,10 +79,58 @@ size_t ps_arena_bytes(const pl_frame *fr)
 	/* the active set: every piece of every patch at once in the worst case (a
 	** conservative bound; the peak is the largest active set) */
 	n += (size_t)pl_scene_prims(s) * per + 64 * 1024 + ps_faces_bytes(fr);
+	if (aa_rows(fr) > 1)
+		n += pl_fragline_bytes(fr->width, fr->keep_st) + (size_t)fr->width * (3 * sizeof(pl_c15) + 4) +
+		     4 * PL_ARENA_ALIGN;
 	return n;
 }
 
 /* ---- fragments ------------------------------------------------------------------------- */
+
+/* Antialiasing sub-rows: the chunk into the sub-row's own fragment line (opaque,
+** nearest wins), or composited over the sub-row's colours (transparent, back to
+** front, where in front of the opaque fragment). */
+static void aa_flush(psurf *ps)
+{
+	pl_fragline *fl = &ps->afl;
+	const pl_material *m = &ps->fr->scene->mat[ps->cmat];
+	int32_t i, n = ps->cn;
+	for (i = 0; i < n; i++) {
+		int32_t x = ps->cx0 + i;
+		int k;
+		if (ps->cz[i] >= fl->depth[x])
+			continue;
+		if (ps->cmode == PL_PUT_RESOLVE) {
+			fl->depth[x] = ps->cz[i];
+			fl->id[x] = (uint16_t)ps->cid;
+			for (k = 0; k < 3; k++) {
+				int64_t r = pl_rshr64(ps->cnrm[3 * i + k], 15);
+				fl->nrm[3 * x + k] = (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
+			}
+			fl->lit[x] = (uint8_t)(ps->crgb_on != 0);
+			if (ps->crgb_on)
+				for (k = 0; k < 3; k++)
+					fl->rgb[3 * x + k] = ps->crgb[3 * i + k];
+			if (fl->st)
+				for (k = 0; k < 2; k++)
+					fl->st[2 * x + k] = ps->need_st ? ps->cst[2 * i + k] : 0;
+		} else {
+			/* alpha = 1 - transmission (Q15) */
+			pl_c15 t[3];
+			uint32_t a = (uint32_t)(PL_C_ONE - ((uint32_t)m->transmit >> 15));
+			if (ps->crgb_on) {
+				t[0] = ps->crgb[3 * i];
+				t[1] = ps->crgb[3 * i + 1];
+				t[2] = ps->crgb[3 * i + 2];
+			} else {
+				ps_shade_at(ps, m, ps->cnrm + 3 * i, x, ps->cz[i], t);
+			}
+			for (k = 0; k < 3; k++)
+				ps->acol[3 * x + k] = (pl_c15)((ps->acol[3 * x + k] * (PL_C_ONE - a) + t[k] * a) >> 15);
+			ps->acov[x] = (uint16_t)((ps->acov[x] * (PL_C_ONE - a) >> 15) + a);
+		}
+	}
+}
 
 void ps_flush(psurf *ps)
 {
@@ -105,6 +162,11 @@ void ps_flush(psurf *ps)
 			}
 		}
 		ps->cx0 -= n - 1;
+	}
+	if (ps->aa_on) {
+		aa_flush(ps);
+		ps->cn = 0;
+		return;
 	}
 	memset(&sp, 0, sizeof sp);
 	sp.y = ps->y;
@@ -216,7 +278,7 @@ static void row_pieces(psurf *ps, int transparent)
 	for (h = ps->active; h;) {
 		const ps_piece *pc = pl_pool_ptr(&ps->pool, h);
 		int tr = ps->fr->scene->mat[pc->mat].transmit > 0;
-		if (ps->y >= pc->r0 && ps->y <= pc->r1 && tr == transparent)
+		if (ps->row >= pc->r0 && ps->row <= pc->r1 && tr == transparent)
 			ps_row_piece(ps, pc);
 		h = pc->next;
 	}
@@ -252,15 +314,10 @@ static void collect_face(psurf *ps, uint16_t h, int64_t key)
 	t->key = pl_camera_depth(&ps->fr->cam, (pl_q16)(key > INT32_MAX ? INT32_MAX : key < 1 ? 1 : key));
 }
 
-static int run_row(psurf *ps)
+/* The transparent spans of the row (sub-row), collected, sorted farthest first
+** and drawn with ps->cmode = PL_PUT_OVER. */
+static void transparent_row(psurf *ps)
 {
-	pl_frame *fr = ps->fr;
-	pl_line_begin(fr, ps->y);
-	ps->cmode = PL_PUT_RESOLVE;
-	/* polygons first: cheap, and the patch spans behind them are passed over */
-	ps_row_faces(ps);
-	row_pieces(ps, 0);
-	ps_shade_line(fr);
 	if (ps->tsp) {
 		/* transparent surfaces: spans first, then drawn farthest first */
 		const ps_xmethod *xm = ps->xm;
@@ -297,6 +354,120 @@ static int run_row(psurf *ps)
 		ps->transparent_pass = 0;
 		ps->cmode = PL_PUT_RESOLVE;
 	}
+}
+
+static int run_row(psurf *ps)
+{
+	pl_frame *fr = ps->fr;
+	pl_line_begin(fr, ps->y);
+	ps->cmode = PL_PUT_RESOLVE;
+	/* polygons first: cheap, and the patch spans behind them are passed over */
+	ps_row_faces(ps);
+	row_pieces(ps, 0);
+	ps_shade_line(fr);
+	transparent_row(ps);
+	return pl_line_end(fr);
+}
+
+/* The x offsets of the sub-rows: an N-rooks pattern, sub-row k sampling at
+** ((k m mod N) + 1/2) / N of the pixel, m the integer nearest 0.618 N prime to N
+** (so that neither near-horizontal nor near-vertical nor diagonal edges see
+** the samples lined up). */
+static int32_t aa_offset(int32_t naa, int32_t k)
+{
+	int32_t m = (naa * 618 + 500) / 1000, a, b, j;
+	if (m < 1)
+		m = 1;
+	for (;; m++) {
+		a = m;
+		b = naa;
+		while (b) {
+			int32_t t = a % b;
+			a = b;
+			b = t;
+		}
+		if (a == 1)
+			break;
+	}
+	j = (int32_t)(((int64_t)k * m) % naa);
+	return (int32_t)(((2 * (int64_t)j + 1) * PL_Q16_ONE) / (2 * naa)) - PL_Q16_ONE / 2;
+}
+
+/* A row antialiased: naa sub-rows, each resolved, shaded and composited on its
+** own and added with coverage 1 / naa; the ids, depths and normals of the last
+** sub-row go to the pipeline's fragment line for aux (marked as already in the
+** colour, so the line end does not add them again). */
+static int run_row_aa(psurf *ps)
+{
+	pl_frame *fr = ps->fr;
+	pl_fragline *own = fr->pipe.own.depth ? &fr->pipe.own : NULL;
+	int32_t k, x, w = fr->width, N = ps->naa;
+	pl_line_begin(fr, ps->y);
+	for (k = 0; k < N; k++) {
+		uint16_t h;
+		int32_t x0;
+		ps->row = ps->y * N + k;
+		ps->yc = (((int64_t)2 * ps->row + 1) * (PL_Q16_ONE / 2)) / N;
+		ps->xoff = aa_offset(N, k);
+		for (h = ps->active; h;) {
+			ps_piece *pc = pl_pool_ptr(&ps->pool, h);
+			pc->oxs = ps->xoff;
+			h = pc->next;
+		}
+		pl_fragline_clear(&ps->afl, w);
+		ps->aa_on = 1;
+		ps->cmode = PL_PUT_RESOLVE;
+		ps_row_faces(ps);
+		row_pieces(ps, 0);
+		ps_shade_fl(fr, &ps->afl, ps->y, 1);
+		for (x = 0; x < w; x++) {
+			int c;
+			for (c = 0; c < 3; c++)
+				ps->acol[3 * x + c] = ps->afl.id[x] ? ps->afl.rgb[3 * x + c] : 0;
+			ps->acov[x] = ps->afl.id[x] ? (uint16_t)PL_C_ONE : 0;
+		}
+		transparent_row(ps);
+		ps->aa_on = 0;
+		/* the sub-row's colours, unpremultiplied, added with coverage alpha / N */
+		for (x0 = 0; x0 < w;) {
+			int32_t x1;
+			pl_span sp;
+			if (!ps->acov[x0]) {
+				x0++;
+				continue;
+			}
+			for (x1 = x0; x1 < w && ps->acov[x1]; x1++) {
+				uint32_t a = ps->acov[x1];
+				int c;
+				if (a < PL_C_ONE)
+					for (c = 0; c < 3; c++) {
+						uint32_t v = ((uint32_t)ps->acol[3 * x1 + c] << 15) / a;
+						ps->acol[3 * x1 + c] = (pl_c15)(v > PL_C_ONE ? PL_C_ONE : v);
+					}
+				ps->acv2[x1] = (uint16_t)((a + (uint32_t)N / 2) / (uint32_t)N);
+			}
+			memset(&sp, 0, sizeof sp);
+			sp.y = ps->y;
+			sp.x0 = x0;
+			sp.x1 = x1;
+			sp.id = 1;
+			sp.mat = &fr->scene->mat[0];
+			sp.array = PL_SPAN_RGB | PL_SPAN_COVER;
+			sp.rgba = ps->acol + 3 * x0;
+			sp.cova = ps->acv2 + x0;
+			pl_line_put(fr, &sp, PL_PUT_ADD);
+			x0 = x1;
+		}
+	}
+	if (own)
+		for (x = 0; x < w; x++) {
+			own->depth[x] = ps->afl.depth[x];
+			own->id[x] = ps->afl.id[x];
+			memcpy(own->nrm + 3 * x, ps->afl.nrm + 3 * x, 3 * sizeof *own->nrm);
+			if (own->st && ps->afl.st)
+				memcpy(own->st + 2 * x, ps->afl.st + 2 * x, 2 * sizeof *own->st);
+			own->lit[x] = 2;     /* "put DIRECT": its colour is in the accumulator */
+		}
 	return pl_line_end(fr);
 }
 
@@ -313,6 +484,8 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	ps.xm = xm;
 	ps.mctx = mctx;
 	ps.need_st = fr->keep_st;
+	ps.naa = aa_rows(fr);
+	ps.row = 0;
 	ps.near_q32 = (int64_t)fr->cam.znear * PL_Q16_ONE;
 	ps.obj_first = pl_arena_array(fr->arena, (size_t)s->nobj + 1, sizeof(uint32_t));
 	if (!ps.obj_first)
@@ -348,6 +521,14 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 			return PL_ERR_NOMEM;
 		ps.ctsp = PS_MAX_TSPANS;
 	}
+	if (ps.naa > 1) {
+		size_t w = (size_t)fr->width;
+		if (pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &ps.afl) ||
+		    !(ps.acol = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15))) ||
+		    !(ps.acov = pl_arena_array(fr->arena, w, sizeof(uint16_t))) ||
+		    !(ps.acv2 = pl_arena_array(fr->arena, w, sizeof(uint16_t))))
+			return PL_ERR_NOMEM;
+	}
 	pl_pool_init(&ps.pool, fr->arena);
 	for (p = 0; p < ps.ys.npasses; p++) {
 		int32_t y;
@@ -359,7 +540,9 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 			uint32_t a, b, q;
 			pl_yscan_entering(&ps.ys, y, &a, &b);
 			ps.y = y;
+			ps.row = y * ps.naa;
 			ps.yc = (int64_t)y * PL_Q16_ONE + PL_Q16_ONE / 2;
+			ps.xoff = 0;
 			for (q = a; q < b; q++) {
 				uint32_t o, i;
 				const pl_object *ob;
@@ -369,7 +552,7 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 				if (err)
 					return err;
 			}
-			if ((err = run_row(&ps)))
+			if ((err = ps.naa > 1 ? run_row_aa(&ps) : run_row(&ps)))
 				return err;
 #ifdef PS_DEBUG
 			{
@@ -387,7 +570,7 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 				}
 			}
 #endif
-			retire(&ps, y + ps.ys.step);
+			retire(&ps, (y + ps.ys.step) * ps.naa);
 		}
 	}
 	return 0;

@@ -134,6 +134,8 @@ typedef struct ps_piece {
 	** so that image x = ox + 2^kw Xh'' / W'' (ox, oy whole pixels near the piece):
 	** the large common offsets leave the coefficients, which keeps precision */
 	int32_t ox, oy;                  /* pixels */
+	int32_t oxs;                     /* antialiasing: the row's sample offset in x (Q16):
+	                                    image x in the X scan is the true x - oxs */
 	int32_t kw;
 	pl_depth zmin;                   /* nearest depth of the control hull */
 	pl_fpatch fp;
@@ -185,6 +187,17 @@ struct psurf {
 	int32_t y;                       /* row being built */
 	int64_t yc;                      /* its centre, Q16 pixels */
 	int transparent_pass;
+	/* antialiasing (opts->aa = naa > 1): naa sub-rows per row, row = y naa + k,
+	** sample offsets in x of an N-rooks pattern; each sub-row resolved in afl,
+	** shaded, composited and added with coverage 1 / naa (PL_PUT_ADD) */
+	int32_t naa;
+	int32_t row;                     /* sub-row (= y when naa is 1); rows of pieces count these */
+	int32_t xoff;                    /* this sub-row's sample offset in x, Q16 */
+	int aa_on;
+	pl_fragline afl;
+	pl_c15 *acol;                    /* the sub-row's colours, premultiplied by acov */
+	uint16_t *acov;                  /* its alpha, Q15 */
+	uint16_t *acv2;                  /* coverage of the put, Q15 */
 	int need_st;
 	int64_t near_q32;                /* the near plane, W in Q32 */
 	/* the fragment chunk (from the arena, before the pool) */
@@ -298,12 +311,27 @@ int ps_normal(const psurf *ps, const ps_piece *pc, const pl_fpoint *f, pl_q30 n[
 pl_depth ps_depth(const psurf *ps, const ps_piece *pc, const pl_fpoint *f);
 /* Image x, y (Q16 pixels) of an evaluated point. */
 int64_t ps_x_of(const ps_piece *pc, const pl_fpoint *f);
+/* The piece's x origin in the X scan's image coordinates, Q16. */
+static inline int64_t ps_ox16(const ps_piece *pc)
+{
+	return (int64_t)pc->ox * PL_Q16_ONE - pc->oxs;
+}
+/* Row of the first (sub-)row centre at or below image y (Q16). */
+static inline int32_t ps_row_ceil(const psurf *ps, int64_t y)
+{
+	return pl_px_ceil(y * ps->naa);
+}
 int64_t ps_y_of(const ps_piece *pc, const pl_fpoint *f);
 /* (c - o) W'' / 2^(16 + kw) for an image coordinate c (Q16), the piece's origin o
 ** (pixels) and a W'' value or derivative: the Xh'' (or Yh'') of c. */
 static inline int64_t ps_cw(const ps_piece *pc, int64_t c, int32_t o, int64_t w)
 {
 	return pl_fsar((c - (int64_t)o * PL_Q16_ONE) * w, 16u + (unsigned)pc->kw);
+}
+/* ps_cw for image x, from the X scan's origin (ps_ox16). */
+static inline int64_t ps_cwx(const ps_piece *pc, int64_t c, int64_t w)
+{
+	return pl_fsar((c - ps_ox16(pc)) * w, 16u + (unsigned)pc->kw);
 }
 /* The sign of S at an evaluated point (order >= 1): -1, 0, 1. */
 int ps_sign_s(const pl_fpoint *f);
@@ -340,6 +368,9 @@ static inline int ps_small(const ps_piece *pc, int64_t r, int64_t w, unsigned bi
 ** directional lights; point lights through pl_shade_fragment), turning their
 ** normals towards the viewer. */
 void ps_shade_line(pl_frame *fr);
+/* The same for fragment line fl of row y; with all != 0 every unlit fragment is
+** shaded (pl_shade_fragment where the fast path does not apply). */
+void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all);
 
 /* ---- psurf_poly.c: polygons of mixed scenes ---- */
 int ps_enter_face(psurf *ps, const pl_object *o, uint32_t f);

@@ -116,12 +116,13 @@ static int add_tri(psurf *ps, const struct ps_tri *proto, const pl_clip_vert *cv
 		if (xy[idx[k]][1] < miny) miny = xy[idx[k]][1];
 		if (xy[idx[k]][1] > maxy) maxy = xy[idx[k]][1];
 	}
-	r0 = -floor_div(-(miny - 128), 256);
-	r1 = floor_div(maxy - 128, 256);
-	if (r0 < ps->y)
-		r0 = ps->y;
-	if (r1 > ps->fr->height - 1)
-		r1 = ps->fr->height - 1;
+	/* (sub-)rows whose centres (2 r + 1) 128 / naa lie in [miny, maxy] */
+	r0 = -floor_div(-(miny * ps->naa - 128), 256);
+	r1 = floor_div(maxy * ps->naa - 128, 256);
+	if (r0 < ps->row)
+		r0 = ps->row;
+	if (r1 > (int64_t)ps->fr->height * ps->naa - 1)
+		r1 = (int64_t)ps->fr->height * ps->naa - 1;
 	if (r0 > r1)
 		return 0;
 	h = pl_pool_alloc(&ps->pool, sizeof(struct ps_tri));
@@ -242,7 +243,7 @@ int ps_enter_face(psurf *ps, const pl_object *o, uint32_t f)
 static int32_t tri_row(psurf *ps, const struct ps_tri *t, int emit, int64_t *key)
 {
 	const pl_frame *fr = ps->fr;
-	int64_t cy = (int64_t)ps->y * 256 + 128, e[3], ex[3], cx, minx, maxx;
+	int64_t cy = ps->yc >> 8, e[3], ex[3], cx, minx, maxx;
 	int64_t px0, px1, px, first = -1, last = -1;
 	int32_t cnt = 0;
 	int i;
@@ -251,13 +252,13 @@ static int32_t tri_row(psurf *ps, const struct ps_tri *t, int emit, int64_t *key
 		if (t->x[i] < minx) minx = t->x[i];
 		if (t->x[i] > maxx) maxx = t->x[i];
 	}
-	px0 = -floor_div(-(minx - 128), 256);
-	px1 = floor_div(maxx - 128, 256);
+	px0 = -floor_div(-(minx - 128 - pl_asr64(ps->xoff, 8)), 256);
+	px1 = floor_div(maxx - 128 - pl_asr64(ps->xoff, 8), 256);
 	if (px0 < 0) px0 = 0;
 	if (px1 > fr->width - 1) px1 = fr->width - 1;
 	if (px0 > px1)
 		return 0;
-	cx = px0 * 256 + 128;
+	cx = px0 * 256 + 128 + pl_asr64(ps->xoff, 8);     /* the sample: pixel centre + offset */
 	for (i = 0; i < 3; i++) {
 		int a = (i + 1) % 3, b = (i + 2) % 3;
 		e[i] = ((int64_t)t->x[b] - t->x[a]) * (cy - t->y[a]) - ((int64_t)t->y[b] - t->y[a]) * (cx - t->x[a]);
@@ -326,7 +327,7 @@ static int32_t tri_row(psurf *ps, const struct ps_tri *t, int emit, int64_t *key
 	}
 	if (!emit && first >= 0 && key) {
 		/* w at the middle pixel: from the plane of 1/w through the corners */
-		int64_t mx = (first + last) / 2 * 256 + 128, ee[3], l[3], mu[3], d;
+		int64_t mx = (first + last) / 2 * 256 + 128 + pl_asr64(ps->xoff, 8), ee[3], l[3], mu[3], d;
 		int k;
 		for (k = 0; k < 3; k++) {
 			int a = (k + 1) % 3, bb = (k + 2) % 3;
@@ -352,7 +353,7 @@ void ps_row_faces(psurf *ps)
 	uint16_t h;
 	for (h = ps->faces; h;) {
 		const struct ps_tri *t = pl_pool_ptr(&ps->pool, h);
-		if (!t->transparent && ps->y >= t->r0 && ps->y <= t->r1)
+		if (!t->transparent && ps->row >= t->r0 && ps->row <= t->r1)
 			tri_row(ps, t, 1, NULL);
 		h = t->next;
 	}
@@ -365,7 +366,7 @@ void ps_collect_faces(psurf *ps, void (*add)(psurf *ps, uint16_t h, int64_t key)
 	for (h = ps->faces; h;) {
 		const struct ps_tri *t = pl_pool_ptr(&ps->pool, h);
 		int64_t key = 0;
-		if (t->transparent && ps->y >= t->r0 && ps->y <= t->r1 && tri_row(ps, t, 0, &key) > 0)
+		if (t->transparent && ps->row >= t->r0 && ps->row <= t->r1 && tri_row(ps, t, 0, &key) > 0)
 			add(ps, h, key);
 		h = t->next;
 	}
@@ -380,7 +381,7 @@ void ps_draw_face_row(psurf *ps, uint16_t h)
 void ps_retire_faces(psurf *ps)
 {
 	uint16_t *link = &ps->faces;
-	int32_t next = ps->y + ps->ys.step;
+	int32_t next = (ps->y + ps->ys.step) * ps->naa;
 	while (*link) {
 		struct ps_tri *t = pl_pool_ptr(&ps->pool, *link);
 		if (t->r1 < next) {

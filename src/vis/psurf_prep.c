@@ -352,7 +352,7 @@ static int64_t edge_y(const ps_piece *pc, const int32_t yh[4], const int32_t w[4
 /* The y-monotonic pieces of the four edges. */
 static void prep_edges(psurf *ps, ps_piece *pc, prep_scratch *sc)
 {
-	int e, h = ps->fr->height;
+	int e, h = ps->fr->height * ps->naa;     /* (sub-)rows */
 	pc->nedge = 0;
 	for (e = 0; e < 4; e++) {
 		int32_t ec[3][4];
@@ -388,8 +388,8 @@ static void prep_edges(psurf *ps, ps_piece *pc, prep_scratch *sc)
 			yb = edge_y(pc, ec[1], ec[2], (pl_q30)(b << 15));
 			ylo = ya < yb ? ya : yb;
 			yhi = ya < yb ? yb : ya;
-			r0 = pl_px_ceil(ylo);
-			r1 = pl_px_ceil(yhi) - 1;
+			r0 = ps_row_ceil(ps, ylo);
+			r1 = ps_row_ceil(ps, yhi) - 1;
 			if (r0 < 0)
 				r0 = 0;
 			if (r1 > h - 1)
@@ -968,7 +968,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 	}
 	/* y-monotonic pieces of each contour */
 	for (k = 0; k < narc; k++) {
-		int f0 = sc->arc_first[k], n = sc->arc_n[k], s0 = f0, dir = 0, h = ps->fr->height;
+		int f0 = sc->arc_first[k], n = sc->arc_n[k], s0 = f0, dir = 0, h = ps->fr->height * ps->naa;
 		for (i = f0 + 1; i <= f0 + n; i++) {
 			int d = 0;
 			if (i < f0 + n)
@@ -977,7 +977,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 				/* piece s0 .. i - 1 */
 				int64_t ya = sc->samp[s0].y, yb = sc->samp[i - 1].y;
 				int64_t ylo = ya < yb ? ya : yb, yhi = ya < yb ? yb : ya;
-				int32_t r0 = pl_px_ceil(ylo), r1 = pl_px_ceil(yhi) - 1;
+				int32_t r0 = ps_row_ceil(ps, ylo), r1 = ps_row_ceil(ps, yhi) - 1;
 				if (r0 < 0)
 					r0 = 0;
 				if (r1 > h - 1)

@@ -174,7 +174,7 @@ int ps_sign_s(const pl_fpoint *f)
 
 int64_t ps_x_of(const ps_piece *pc, const pl_fpoint *f)
 {
-	return (int64_t)pc->ox * PL_Q16_ONE +
+	return ps_ox16(pc) +
 	       ps_proj_q16((int64_t)f->d[PL_FD_P][0] * ((int64_t)1 << pc->kw), f->d[PL_FD_P][2]);
 }
 
@@ -250,10 +250,10 @@ static inline void residuals(const ps_piece *pc, const pl_fpoint *f, int64_t x, 
 {
 	int64_t w = f->d[PL_FD_P][2];
 	r->w = w;
-	r->h = f->d[PL_FD_P][0] - ps_cw(pc, x, pc->ox, w);
+	r->h = f->d[PL_FD_P][0] - ps_cwx(pc, x, w);
 	r->g = f->d[PL_FD_P][1] - ps_cw(pc, y, pc->oy, w);
-	r->hu = f->d[PL_FD_S][0] - ps_cw(pc, x, pc->ox, f->d[PL_FD_S][2]);
-	r->hv = f->d[PL_FD_T][0] - ps_cw(pc, x, pc->ox, f->d[PL_FD_T][2]);
+	r->hu = f->d[PL_FD_S][0] - ps_cwx(pc, x, f->d[PL_FD_S][2]);
+	r->hv = f->d[PL_FD_T][0] - ps_cwx(pc, x, f->d[PL_FD_T][2]);
 	r->gu = f->d[PL_FD_S][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_S][2]);
 	r->gv = f->d[PL_FD_T][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_T][2]);
 }
@@ -399,9 +399,9 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 		** - 2 (W_u u' + W_v v'), G2 = G_uu u'^2 + 2 G_uv u'v' + G_vv v'^2, formed as
 		** H2 2^16, G2 2^16 in f's scale (operands reduced by 7 bits each) */
 		int64_t x = p->x, y = ps->yc;
-		int64_t huu = f->d[PL_FD_SS][0] - ps_cw(pc, x, pc->ox, f->d[PL_FD_SS][2]);
-		int64_t huv = f->d[PL_FD_ST][0] - ps_cw(pc, x, pc->ox, f->d[PL_FD_ST][2]);
-		int64_t hvv = f->d[PL_FD_TT][0] - ps_cw(pc, x, pc->ox, f->d[PL_FD_TT][2]);
+		int64_t huu = f->d[PL_FD_SS][0] - ps_cwx(pc, x, f->d[PL_FD_SS][2]);
+		int64_t huv = f->d[PL_FD_ST][0] - ps_cwx(pc, x, f->d[PL_FD_ST][2]);
+		int64_t hvv = f->d[PL_FD_TT][0] - ps_cwx(pc, x, f->d[PL_FD_TT][2]);
 		int64_t guu = f->d[PL_FD_SS][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_SS][2]);
 		int64_t guv = f->d[PL_FD_ST][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_ST][2]);
 		int64_t gvv = f->d[PL_FD_TT][1] - ps_cw(pc, y, pc->oy, f->d[PL_FD_TT][2]);
@@ -613,7 +613,7 @@ static int edge_cross(const psurf *ps, const ps_piece *pc, const ps_sil *sl, con
 	if (w <= 0 || dg == 0)
 		return -1;
 	pl_fcubic_eval(ec[0], u, &xh, &dxh);
-	r->x = (int64_t)pc->ox * PL_Q16_ONE + ps_proj_q16((int64_t)xh * ((int64_t)1 << pc->kw), w);
+	r->x = ps_ox16(pc) + ps_proj_q16((int64_t)xh * ((int64_t)1 << pc->kw), w);
 	edge_uv2(e, u, &r->u, &r->v);
 	r->kind = PS_END_EDGE;
 	r->reg = sl ? region_of(sl, e, u) : 0;
@@ -755,7 +755,7 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 ** (nearer than anything the piece's control hull holds). */
 static int hidden(const psurf *ps, const ps_piece *pc, const ps_span *sp)
 {
-	const pl_fragline *fl = ps->fr->pipe.frags;
+	const pl_fragline *fl = ps->aa_on ? &ps->afl : ps->fr->pipe.frags;
 	int32_t x0 = pl_px_ceil(sp->xl), x1 = pl_px_ceil(sp->xr), x;
 	if (!fl)
 		return 0;
@@ -833,7 +833,7 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 	int32_t ec[4][3][4];
 	unsigned have = 0;
 	int ne = 0, k, nreg = 1, reg;
-	int32_t y = ps->y;
+	int32_t y = ps->row;
 	const ps_sil *sl = pc->sil ? pl_pool_ptr(&ps->pool, pc->sil) : NULL;
 	for (k = 0; k < pc->nedge; k++) {
 		const ps_edgep *ep = &pc->edge[k];

@@ -9,7 +9,8 @@
 **   - cos(beta)^n by repeated squaring in Q2.30 (32 x 32 -> 64-bit products):
 **     within a few 2^-30 of pl_q30_pow's Q0.62 result, far below the Q15 output.
 ** Used when every light is directional and there are neither shadows nor surface
-** analysis; otherwise the pipeline shades the fragments itself. */
+** analysis; otherwise the pipeline shades the fragments itself (or, for the
+** antialiasing sub-rows, pl_shade_fragment here). */
 #include "psurf.h"
 
 #define VSTEP 16
@@ -42,19 +43,50 @@ static void view_dir(const pl_frame *fr, int32_t x, int32_t y, int32_t v[3])
 	v[2] = d.z;
 }
 
+/* Every unlit fragment of fl through pl_shade_fragment (point lights, shadows). */
+static void shade_slow(pl_frame *fr, pl_fragline *fl, int32_t y)
+{
+	const pl_material *m = NULL;
+	uint32_t mid = 0;
+	int32_t x;
+	for (x = 0; x < fr->width; x++) {
+		if (!fl->id[x] || fl->lit[x])
+			continue;
+		if (fl->id[x] != mid) {
+			mid = fl->id[x];
+			m = pl_scene_material(fr->scene, mid);
+		}
+		pl_shade_fragment(fr, m, fl->nrm + 3 * x, x, y, fl->depth[x], fl->rgb + 3 * x);
+		fl->lit[x] = 1;
+	}
+}
+
 void ps_shade_line(pl_frame *fr)
 {
-	pl_fragline *fl = fr->pipe.frags;
+	ps_shade_fl(fr, fr->pipe.frags, fr->pipe.y, 0);
+}
+
+void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
+{
 	const pl_shader *sh = &fr->shader;
 	const pl_material *m = NULL;
 	uint32_t mid = 0, i;
-	int32_t x, y = fr->pipe.y, vx = -1;
+	int32_t x, vx = -1;
 	int32_t v0[3], v1[3], l[PL_MAX_LIGHTS][3];
-	if (!fl || fr->ana || fr->shadow.vis)
+	if (!fl)
 		return;
+	if (fr->ana || fr->shadow.vis) {
+		if (all)
+			shade_slow(fr, fl, y);
+		return;
+	}
 	for (i = 0; i < sh->n; i++) {
-		if (sh->kind[i] != PL_LIGHT_DIR)
-			return;               /* point lights: the pipeline's shading */
+		if (sh->kind[i] != PL_LIGHT_DIR) {
+			/* point lights: the pipeline's shading */
+			if (all)
+				shade_slow(fr, fl, y);
+			return;
+		}
 		l[i][0] = sh->dir[i].x;
 		l[i][1] = sh->dir[i].y;
 		l[i][2] = sh->dir[i].z;
