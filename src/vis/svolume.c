@@ -51,7 +51,8 @@
 **
 ** Memory (arena, per light): 28 bytes per candidate edge while sorting (borders
 ** of diced patches and faces, and silhouettes inside patches), 64 bytes per
-** shadow face and 40 per face for the current row; nothing per pixel.
+** shadow face and 48 per face for the current row (its record, and its place in
+** the row's order and active set); nothing per pixel.
 ** arena_bytes counts the candidates exactly (one pass over the diced scene per
 ** light, without memory).
 */
@@ -86,6 +87,11 @@ typedef struct slight {
 	uint32_t nrow;
 	int32_t row_y;
 	pl_q16 row_cx, row_cy;
+	/* the row's records by first pixel, and those that hold the last pixel asked
+	** (queries mostly go left to right: the set is advanced, else restarted) */
+	uint32_t *ord, *act;
+	uint32_t nact, cursor;
+	int32_t last_px;
 } slight;
 
 typedef struct svol {
@@ -460,7 +466,8 @@ static int make_face(const xctx *x, const sedge *e, sface *f)
 
 static size_t light_bytes(size_t ncand)
 {
-	return ncand * (sizeof(sedge) + sizeof(sface) + sizeof(srow)) + 4 * PL_ARENA_ALIGN;
+	return ncand * (sizeof(sedge) + sizeof(sface) + sizeof(srow) + 2 * sizeof(uint32_t)) +
+	       6 * PL_ARENA_ALIGN;
 }
 
 static int setup_x(pl_frame *fr, unsigned i, xctx *x)
@@ -642,7 +649,9 @@ static int volume_init(pl_frame *fr)
 		m = merge(x.out, x.n < x.cap ? x.n : x.cap);
 		sl->face = pl_arena_array(fr->arena, m ? m : 1, sizeof(sface));
 		sl->row = pl_arena_array(fr->arena, m ? m : 1, sizeof(srow));
-		if (!sl->face || !sl->row)
+		sl->ord = pl_arena_array(fr->arena, m ? m : 1, sizeof(uint32_t));
+		sl->act = pl_arena_array(fr->arena, m ? m : 1, sizeof(uint32_t));
+		if (!sl->face || !sl->row || !sl->ord || !sl->act)
 			return PL_ERR_NOMEM;
 		sl->nface = 0;
 		for (k = 0; k < m; k++)
@@ -706,6 +715,23 @@ static void plane_row(const pl_q30 n[3], int64_t cx8, int64_t yr, int64_t f8, in
 	*b = (int64_t)n[0] * 256;
 }
 
+static void sift_ord(const srow *r, uint32_t *o, uint32_t i, uint32_t n)
+{
+	for (;;) {
+		uint32_t c = 2 * i + 1, t;
+		if (c >= n)
+			return;
+		if (c + 1 < n && r[o[c]].x0 < r[o[c + 1]].x0)
+			c++;
+		if (r[o[i]].x0 >= r[o[c]].x0)
+			return;
+		t = o[i];
+		o[i] = o[c];
+		o[c] = t;
+		i = c;
+	}
+}
+
 static void build_row(slight *sl, const pl_frame *fr, int32_t y)
 {
 	const pl_camera *cam = &fr->cam;
@@ -735,6 +761,22 @@ static void build_row(slight *sl, const pl_frame *fr, int32_t y)
 	sl->row_y = y;
 	sl->row_cx = cam->cx;
 	sl->row_cy = cam->cy;
+	/* heap sort of the records' indices by first pixel */
+	for (k = 0; k < sl->nrow; k++)
+		sl->ord[k] = k;
+	if (sl->nrow > 1) {
+		uint32_t n = sl->nrow, i;
+		for (i = n / 2; i-- > 0;)
+			sift_ord(sl->row, sl->ord, i, n);
+		for (i = n - 1; i > 0; i--) {
+			uint32_t t = sl->ord[0];
+			sl->ord[0] = sl->ord[i];
+			sl->ord[i] = t;
+			sift_ord(sl->row, sl->ord, 0, i);
+		}
+	}
+	sl->nact = sl->cursor = 0;
+	sl->last_px = INT32_MIN;
 }
 
 static void volume_vis(const pl_shadow *sh, const pl_frame *fr, int32_t px, int32_t py,
@@ -771,11 +813,19 @@ static void volume_vis(const pl_shadow *sh, const pl_frame *fr, int32_t px, int3
 			build_row(sl, fr, py);
 		cnt = sl->count_eye;
 		w1 = wx - bias;
-		for (k = 0; k < sl->nrow; k++) {
-			const srow *r = &sl->row[k];
+		if (px < sl->last_px)
+			sl->nact = sl->cursor = 0;     /* went left: start the sweep again */
+		sl->last_px = px;
+		while (sl->cursor < sl->nrow && sl->row[sl->ord[sl->cursor]].x0 <= px)
+			sl->act[sl->nact++] = sl->ord[sl->cursor++];
+		for (k = 0; k < sl->nact;) {
+			const srow *r = &sl->row[sl->act[k]];
 			int64_t nd, cf;
-			if (px < r->x0 || px > r->x1)
+			if (r->x1 < px) {
+				sl->act[k] = sl->act[--sl->nact];   /* ended left of here: for good */
 				continue;
+			}
+			k++;
 			nd = pl_rshr64(r->g + r->dg * px, 30);       /* Q8 */
 			cf = r->cf;
 			if (nd == 0)
