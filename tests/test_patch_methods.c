@@ -820,6 +820,71 @@ static void test_transparent(void)
 	pl_file_scene_free(&fs);
 }
 
+/* A bump (the inner four control points of a flat net raised): seen from
+** above its far slope turns away in an island, a contour closed inside the
+** patch; from lower, folds that start and end inside the patch (cusps). */
+static void test_bump(void)
+{
+	static const double at[3] = { 0, 0, 0.3 }, up[3] = { 0, 0, 1 };
+	static const double eyes[][3] = { { 0, -6, 3 }, { 0, -6, 2.2 }, { 0, -6, 1.2 }, { 0.7, -5, 4 } };
+	static const char *const path[] = { "build/test_pm_bump.bpt" };
+	static const char *const path4[] = { "build/test_pm_bump4.bpt" };
+	static const double eyes4[][3] = { { -4, -4, 6 }, { -4, -4, 6.5 }, { -4, -4, 7 }, { 0, -6, 4 } };
+	static const double at4[3] = { 0.5, 0.5, 0.5 };
+	int w = SMALL ? 160 : 320, h = SMALL ? 120 : 240, i, j;
+	unsigned k;
+	FILE *f = fopen(path[0], "w");
+	if (!f) {
+		CHECK(0);
+		return;
+	}
+	fprintf(f, "1\n3 3\n");
+	for (i = 0; i < 4; i++)
+		for (j = 0; j < 4; j++)
+			fprintf(f, "%g %g %g\n", -1.5 + i, -1.5 + j, (i == 1 || i == 2) && (j == 1 || j == 2) ? 1.6 : 0.0);
+	fclose(f);
+	for (k = 0; k < sizeof eyes / sizeof eyes[0]; k++) {
+		refscene r;
+		char name[32];
+		snprintf(name, sizeof name, "bump%u", k);
+		if (ref_setup(&r, name, path, 1, eyes[k], at, up, 40, w, h, 0.5, 40) == 0)
+			exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 4.0);
+		else
+			CHECK(0);
+		ref_free(&r);
+	}
+	/* a smooth bump over four patches (smoothstep profile, C1 across the
+	** borders): the steepest slope of each quarter lies inside it, so seen
+	** along the diagonal a little below that slope the far quarter turns away in
+	** an island; its contour is closed inside the patch */
+	f = fopen(path4[0], "w");
+	if (!f) {
+		CHECK(0);
+		return;
+	}
+	fprintf(f, "4\n");
+	for (i = 0; i < 4; i++) {
+		static const double up0[4] = { 0, 0, 1, 1 }, dn[4] = { 1, 1, 0, 0 };
+		int qx = i >> 1, qy = i & 1, a, b;
+		fprintf(f, "3 3\n");
+		for (a = 0; a < 4; a++)
+			for (b = 0; b < 4; b++)
+				fprintf(f, "%.17g %.17g %.17g\n", -2 + 2 * qx + 2.0 * a / 3, -2 + 2 * qy + 2.0 * b / 3,
+				        2.0 * (qx ? dn[a] : up0[a]) * (qy ? dn[b] : up0[b]));
+	}
+	fclose(f);
+	for (k = 0; k < sizeof eyes4 / sizeof eyes4[0]; k++) {
+		refscene r;
+		char name[32];
+		snprintf(name, sizeof name, "bump4_%u", k);
+		if (ref_setup(&r, name, path4, 1, eyes4[k], at4, up, 40, w, h, 0.5, 60) == 0)
+			exact_targets(&r, 99.9, 99.8, 0.1, 0.5, 4.0);
+		else
+			CHECK(0);
+		ref_free(&r);
+	}
+}
+
 /* --aa N: sub-rows with N-rooks offsets, still streaming (no frame buffer),
 ** interlaced == raster, and against the z-buffer's N-sample supersampling of a
 ** fine dicing (the buffer methods' reference); the transparent plane too. */
@@ -1019,6 +1084,7 @@ int main(int argc, char **argv)
 	RUN(test_mixed);
 	RUN(test_transparent);
 	RUN(test_aa);
+	RUN(test_bump);
 	RUN(test_hard_views);
 	ref_free(&teapot);
 	(void)SMALL;

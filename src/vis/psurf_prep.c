@@ -877,6 +877,19 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 	}
 	if (nend & 1)
 		{ DBG("prep_sil fail line %d\n", __LINE__); return 1; }
+	if (nend == 0) {
+		/* S changes sign in the net but no contour reaches the border: a closed
+		** contour inside the piece (a silhouette that starts and ends inside the
+		** patch) shows as an interior sample of the other sign than the border;
+		** the piece is then split until its contours reach the borders */
+		int sb = sil_sign_at(fp, PL_Q30_ONE / 2, 0), gi, gj;
+		for (gi = 1; gi < 8; gi++)
+			for (gj = 1; gj < 8; gj++) {
+				int sg = sil_sign_at(fp, (pl_q30)(gi * (PL_Q30_ONE / 8)), (pl_q30)(gj * (PL_Q30_ONE / 8)));
+				if (sg && sb && sg != sb)
+					{ DBG("prep_sil: closed contour inside, split\n"); return 1; }
+			}
+	}
 	/* trace each contour from its first end */
 	for (i = 0; i < nend; i++) {
 		pl_fpoint f;
