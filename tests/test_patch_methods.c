@@ -202,6 +202,7 @@ static int world_view(const pl_file_scene *fs, const double eye[3], const double
 typedef struct figures {
 	long away_obj, agree_obj, nn, union_px, cover_bad;
 	double agree_pct, cover_pct, n_mean, n_p99, n_max, sil_px, sil_max;
+	double st_p99, st_max;  /* (s, t) from aux against the ray cast's (max of |ds|, |dt|) */
 	long rows_bad, flipped;
 } figures;
 
@@ -270,7 +271,8 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 {
 	int n = ref->width * ref->height, i, w = ref->width, h = ref->height;
 	double *ang = malloc((size_t)n * sizeof *ang), sil = 0;
-	long nsil = 0;
+	double *dst = malloc((size_t)n * sizeof *dst);
+	long nsil = 0, nst = 0;
 	memset(f, 0, sizeof *f);
 	for (i = 0; i < c->height; i++)
 		if (c->seen[i] != 1)
@@ -322,6 +324,10 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 				nr[2] = -nr[2];
 			}
 			ang[f->nn++] = rc_angle_deg(nr, hh->n);
+			if (hh->kind == RC_PATCH && !isnan(c->st[2 * i])) {
+				double ds = fabs(c->st[2 * i] - hh->s), dt = fabs(c->st[2 * i + 1] - hh->t);
+				dst[nst++] = ds > dt ? ds : dt;
+			}
 		}
 	}
 	if (f->nn) {
@@ -334,6 +340,12 @@ static void compare(const rc_image *ref, const unsigned char *away, const captur
 		f->n_p99 = ang[(size_t)((f->nn - 1) * 0.99)];
 		f->n_max = ang[f->nn - 1];
 	}
+	if (nst) {
+		qsort(dst, (size_t)nst, sizeof *dst, cmp_double);
+		f->st_p99 = dst[(size_t)((nst - 1) * 0.99)];
+		f->st_max = dst[nst - 1];
+	}
+	free(dst);
 	f->agree_pct = f->away_obj ? 100.0 * f->agree_obj / f->away_obj : 0;
 	f->cover_pct = f->union_px ? 100.0 * (1.0 - (double)f->cover_bad / f->union_px) : 100;
 	f->sil_px = nsil ? sil / nsil : 0;
@@ -469,6 +481,9 @@ static void test_pixel_teapot(void)
 	CHECK_MSG(f.n_mean <= 0.1, "pixel: mean normal error %.4f deg", f.n_mean);
 	CHECK_MSG(f.n_p99 <= 0.5, "pixel: p99 normal error %.4f deg", f.n_p99);
 	CHECK_MSG(f.cover_pct >= 99.8, "pixel: coverage matches on %.3f %%", f.cover_pct);
+	/* (s, t) per pixel into the fragment line (opts.need_st, pl_aux_line.st) */
+	printf("  pixel (s, t) against the ray cast: p99 %.2e max %.2e\n", f.st_p99, f.st_max);
+	CHECK_MSG(f.st_p99 < 1e-4, "pixel: (s, t) p99 error %.2e", f.st_p99);
 }
 
 /* hybrid: the issue's targets, and the criterion's promise: the blended normals
@@ -520,6 +535,8 @@ static void hybrid_vs_pixel(refscene *r, double tol, unsigned order, int check_t
 		CHECK_MSG(emax <= tol + 0.01, "%s: blending error %.4f deg > tol %.3f", label, emax, tol);
 		if (check_targets) {
 			CHECK_MSG(f.agree_pct >= 99.9, "%s: visible patch agrees on %.3f %%", label, f.agree_pct);
+			printf("  %-22s (s, t) against the ray cast: p99 %.2e max %.2e\n", label, f.st_p99, f.st_max);
+			CHECK_MSG(f.st_p99 < 1e-3, "%s: (s, t) p99 error %.2e", label, f.st_p99);
 			CHECK_MSG(f.n_mean <= 0.1, "%s: mean normal error %.4f deg", label, f.n_mean);
 			CHECK_MSG(f.n_p99 <= 0.5, "%s: p99 normal error %.4f deg", label, f.n_p99);
 			CHECK_MSG(f.cover_pct >= 99.8, "%s: coverage matches on %.3f %%", label, f.cover_pct);
