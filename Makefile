@@ -194,8 +194,8 @@ USB_CFLAGS  := $(shell pkg-config --cflags libusb-1.0 2>/dev/null || echo -I/usr
 PORTS_LIBS  := $(if $(wildcard ports/gud/*.c),-lusb-1.0 -llz4) $(if $(wildcard ports/spi/*.c),-lgpiod) -lpthread
 FBDEMO      := $(BUILD)/bin/fbdemo
 FBDEMO_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/fbdemo/*.c)))
-# fbdemo takes plrender's options: its parser and built-in teapot are linked in.
-FBDEMO_PLR  := $(patsubst %.c,$(BUILD)/obj/%.o,examples/plrender/options.c examples/plrender/teapot_bpt.c examples/plrender/analysis.c)
+# fbdemo takes plrender's options: its parser, scene setup and built-in teapot are linked in.
+FBDEMO_PLR  := $(patsubst %.c,$(BUILD)/obj/%.o,examples/plrender/options.c examples/plrender/scene.c examples/plrender/teapot_bpt.c examples/plrender/analysis.c)
 VM_DIR      := $(BUILD)/vm
 VM_COMMON   := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/frames.c tests/vm/vmlink.c tests/vm/gudctl.c)
 VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c tests/vm/spimodel.c $(sort $(wildcard tests/vm/t_*.c)))

@@ -5,10 +5,12 @@
 **   fbdemo [SCENE...] [plrender options] [--fb DEVICE] [--frames N] [--spin DEG]
 **          [--rotate DEG] [--vsync] [--single]
 **
-** Scene, camera, lights, material, --algo, --dice, --shade, --order, --dither and
-** --size are plrender's (its parser is linked in, examples/plrender/options.c), so
-** with --spin 0 every frame is the frame `plrender ... --size WxH --format F -o`
-** writes, F being the frame buffer's format. Without --size the frame buffer's
+** Every plrender option about the picture (scene, camera, lights, material, --algo,
+** --dice, --shade, --order, --dither, --aa, --analysis, --shadows ..., --size) is
+** plrender's: its parser and its scene setup are linked in
+** (examples/plrender/options.c, scene.c), so with --spin 0 every frame is the
+** frame `plrender ... --size WxH --format F -o` writes, F being the frame buffer's
+** format. Without --size the frame buffer's
 ** size is used; the picture sits at the top left. Ctrl-C (SIGINT) or SIGTERM stop
 ** it at the next line: the console comes back in text mode. */
 #include <math.h>
@@ -21,6 +23,7 @@
 #include "patchline/fbdev.h"
 #include "patchline/file.h"
 #include "../plrender/plrender.h"
+#include "../plrender/scene.h"
 
 static volatile sig_atomic_t stop;
 
@@ -48,97 +51,10 @@ static void usage(void)
 	       "  --vsync                    wait for vertical sync at each frame (bounded)\n"
 	       "  --single                   never double-buffer (draw where it is seen)\n"
 	       "  --size WxH                 image size (default: the frame buffer's)\n\n"
-	       "and plrender's scene, camera, light, material, --algo, --dice, --shade, --order\n"
-	       "and --dither options (plrender --help); not -o, --format, --id-out, --normal-out.\n");
-}
-
-/* ---- what plrender does with its options (examples/plrender/main.c) ---- */
-
-static int add_teapot(pl_file_scene *fs, pl_file_msg *msg)
-{
-	size_t len = 0, k = 0;
-	unsigned i;
-	char *buf;
-	int err;
-	for (i = 0; i < plr_teapot_bpt_lines; i++)
-		len += strlen(plr_teapot_bpt[i]) + 1;
-	buf = malloc(len + 1);
-	if (!buf)
-		return PL_ERR_NOMEM;
-	for (i = 0; i < plr_teapot_bpt_lines; i++) {
-		size_t n = strlen(plr_teapot_bpt[i]);
-		memcpy(buf + k, plr_teapot_bpt[i], n);
-		k += n;
-		buf[k++] = '\n';
-	}
-	err = pl_file_scene_add_text(fs, "teapot", buf, len, PL_FILE_BPT, msg);
-	free(buf);
-	return err;
-}
-
-static int load_scene(const plr_opts *o, pl_file_scene *fs)
-{
-	pl_file_msg msg;
-	unsigned i;
-	int err = 0;
-	pl_file_scene_init(fs);
-	if (o->nscenes == 0)
-		err = add_teapot(fs, &msg);
-	for (i = 0; i < o->nscenes && !err; i++)
-		err = strcmp(o->scenes[i], "teapot") == 0 ? add_teapot(fs, &msg)
-		                                          : pl_file_scene_add(fs, o->scenes[i], &msg);
-	if (!err)
-		err = pl_file_scene_finish(fs, &msg);
-	if (err) {
-		fprintf(stderr, "fbdemo: %s\n", msg.text);
-		pl_file_scene_free(fs);
-		return err;
-	}
-	pl_file_material(&fs->mat[0], o->material[0], o->material[1], o->material[2],
-	                 o->material[3], o->material[4], o->material[5]);
-	return 0;
-}
-
-static int setup_view(const plr_opts *o, const pl_file_scene *fs, pl_view *v)
-{
-	pl_view_fit(v, &fs->scene, o->width, o->height);
-	if ((o->have_eye && pl_file_point_to_working(fs, o->eye, &v->eye)) ||
-	    (o->have_at && pl_file_point_to_working(fs, o->at, &v->at)) ||
-	    (o->have_up && pl_file_dir_to_working(fs, o->up, &v->up))) {
-		fprintf(stderr, "fbdemo: --eye, --at or --up is out of range\n");
-		return -1;
-	}
-	if (o->have_fov)
-		v->fovy_deg = (pl_q16)lround(o->fov * 65536.0);
-	v->znear = v->zfar = 0;
-	return 0;
-}
-
-static int setup_lighting(const plr_opts *o, const pl_file_scene *fs, pl_lighting *l)
-{
-	unsigned i;
-	memset(l, 0, sizeof *l);
-	if (o->nlights == 0) {
-		static const double def[3] = { 1, -2, 2 };
-		pl_vec3 d;
-		pl_file_dir_to_working(fs, def, &d);
-		pl_lighting_default(l, d);
-	} else {
-		for (i = 0; i < o->nlights; i++) {
-			pl_light *li = &l->light[i];
-			li->kind = o->light_kind[i];
-			if (li->kind == PL_LIGHT_POINT ? pl_file_point_to_working(fs, o->light[i], &li->v)
-			                               : pl_file_dir_to_working(fs, o->light[i], &li->v)) {
-				fprintf(stderr, "fbdemo: a light is out of range\n");
-				return -1;
-			}
-			li->rgb[0] = li->rgb[1] = li->rgb[2] = PL_Q30_ONE;
-			li->s = PL_Q16_ONE;
-		}
-		l->n = o->nlights;
-	}
-	l->ambient = (pl_q30)lround(o->ambient * PL_Q30_ONE);
-	return 0;
+	       "and every plrender option about the picture: scene, camera, lights, material,\n"
+	       "--algo, --dice, --shade, --order, --dither, --aa, --analysis, --shadows ...\n"
+	       "(plrender --help); not -o, --format, --id-out, --normal-out, --analysis-out,\n"
+	       "--repeat, --port.\n");
 }
 
 /* The eye turned `deg` degrees about the up axis through the point looked at. */
@@ -188,6 +104,7 @@ int main(int argc, char **argv)
 	pl_file_scene fs;
 	pl_render_opts ro;
 	pl_view view0, view;
+	pl_analysis an;
 	pl_port port;
 	size_t bytes = 0;
 	void *abuf = NULL;
@@ -195,6 +112,7 @@ int main(int argc, char **argv)
 
 	if (!pargv)
 		return 1;
+	plr_progname = "fbdemo";
 	pargv[n++] = argv[0];
 	for (i = 1; i < argc; i++) {
 		const char *a = argv[i];
@@ -208,7 +126,8 @@ int main(int argc, char **argv)
 		else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(); free(pargv); return 0; }
 		else if (strcmp(a, "-o") == 0 || strncmp(a, "--output", 8) == 0 || strncmp(a, "--format", 8) == 0 ||
 		         strncmp(a, "--id-out", 8) == 0 || strncmp(a, "--normal-out", 12) == 0 ||
-		         strncmp(a, "--repeat", 8) == 0) {
+		         strncmp(a, "--repeat", 8) == 0 || strncmp(a, "--analysis-out", 14) == 0 ||
+		         strncmp(a, "--port", 6) == 0) {
 			fprintf(stderr, "fbdemo: %s is a plrender option fbdemo does not take\n", a);
 			free(pargv);
 			return 2;
@@ -267,15 +186,12 @@ int main(int argc, char **argv)
 		        (int)o.height, (int)fb.width, (int)fb.height);
 		goto out_opts;
 	}
-	if (load_scene(&o, &fs))
+	if (plr_load_scene(&o, &fs))
 		goto out_opts;
-	pl_render_opts_default(&ro);
-	ro.method = o.method ? o.method : pl_method_for_scene(&fs.scene);
-	ro.shading = o.shading;
-	ro.dither = o.dither;
-	ro.dice = o.dice;
-	if (!ro.method || setup_view(&o, &fs, &view0) || setup_lighting(&o, &fs, &ro.lighting))
+	if (plr_setup(&o, &fs, &view0, &ro, &an)) {
+		rc = 2;
 		goto out_scene;
+	}
 	pl_fbdev_port(&fb, o.order, &port);
 	{
 		int e = pl_render_arena_bytes(&fs.scene, &view0, &ro, &port, &bytes);

@@ -9,10 +9,12 @@
 #include <string.h>
 #include "plrender.h"
 
+const char *plr_progname = "plrender";
+
 void plr_error(const char *fmt, ...)
 {
 	va_list ap;
-	fputs("plrender: ", stderr);
+	fprintf(stderr, "%s: ", plr_progname);
 	va_start(ap, fmt);
 	vfprintf(stderr, fmt, ap);
 	va_end(ap);
