@@ -186,6 +186,18 @@ size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags);
 void pl_line_begin(pl_frame *fr, int32_t y);
 /* Writes a span into the current row (clipped to [0, width)). */
 void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode);
+/* The DIRECT put of an opaque span with interpolated final colour (flat,
+** Gouraud) and no fragment line to keep: pixels [x0, x1) (already clipped to
+** [0, width), x0 < x1) get colour rgb + drgb * (x - x0) (Q30, clamped to
+** [0, 1] after >> 15), exactly as pl_line_put() writes such a span. Callable only
+** when pl_line_rgb_ok(fr); a scan-line method calls it per span, saving the span
+** record and the dispatch. */
+void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
+                 const int32_t drgb[3]);
+static inline int pl_line_rgb_ok(const pl_frame *fr)
+{
+	return fr->pipe.frags == NULL;
+}
 /* Uses `fl` as this row's fragment line (buffer methods): its fragments are
 ** shaded as if they had been put with PL_PUT_RESOLVE. fl stays the caller's; the
 ** pipeline may turn its normals towards the viewer in place. */

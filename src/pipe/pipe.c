@@ -361,6 +361,57 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
 	return has_n;
 }
 
+/* rgb + drgb * i stepped exactly in 64 bits (the same values as span_rgb()). */
+static inline void rgb_run(pl_frame *fr, int32_t x0, int32_t x1, int64_t r, int64_t g, int64_t b,
+                           const int32_t drgb[3])
+{
+	pl_c15 *a = fr->pipe.acc + 3 * x0, *end = fr->pipe.acc + 3 * x1;
+	uint16_t *cv = fr->pipe.cov + x0;
+	int64_t dr = drgb[0], dg = drgb[1], db = drgb[2];
+	for (; a < end; a += 3, cv++) {
+		int64_t v;
+		v = pl_asr64(r, 15); a[0] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+		v = pl_asr64(g, 15); a[1] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+		v = pl_asr64(b, 15); a[2] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+		*cv = PL_C_ONE;
+		r += dr;
+		g += dg;
+		b += db;
+	}
+}
+
+void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
+                 const int32_t drgb[3])
+{
+	int64_t n = (int64_t)x1 - x0 - 1;
+	int k;
+	touch(fr, x0, x1);
+	/* the colour is affine along the span: when both ends are inside [0, 1]
+	** every pixel is, and the clamps go (the values are the same) */
+	for (k = 0; k < 3; k++) {
+		int64_t e = (int64_t)rgb[k] + (int64_t)drgb[k] * n;
+		if (rgb[k] < 0 || rgb[k] > PL_Q30_ONE || e < 0 || e > PL_Q30_ONE)
+			break;
+	}
+	if (k == 3) {
+		pl_c15 *a = fr->pipe.acc + 3 * x0, *end = fr->pipe.acc + 3 * x1;
+		uint16_t *cv = fr->pipe.cov + x0;
+		int32_t r = rgb[0], g = rgb[1], b = rgb[2];
+		int32_t dr = drgb[0], dg = drgb[1], db = drgb[2];
+		for (; a < end; a += 3, cv++) {
+			a[0] = (pl_c15)(r >> 15);
+			a[1] = (pl_c15)(g >> 15);
+			a[2] = (pl_c15)(b >> 15);
+			*cv = PL_C_ONE;
+			r += dr;
+			g += dg;
+			b += db;
+		}
+		return;
+	}
+	rgb_run(fr, x0, x1, rgb[0], rgb[1], rgb[2], drgb);
+}
+
 void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 {
 	int32_t x0 = sp->x0 < 0 ? 0 : sp->x0;
@@ -375,23 +426,11 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 	if (mode != PL_PUT_RESOLVE)
 		touch(fr, x0, x1);
 	if (mode == PL_PUT_DIRECT && !fl && attrs == (PL_SPAN_Z | PL_SPAN_RGB) && !sp->array) {
-		/* flat / Gouraud colour written straight: the common scan-line case.
-		** rgb + drgb * i stepped exactly (the same values as span_rgb()). */
-		int64_t r = (int64_t)sp->rgb[0] + (int64_t)sp->drgb[0] * (x0 - sp->x0);
-		int64_t g = (int64_t)sp->rgb[1] + (int64_t)sp->drgb[1] * (x0 - sp->x0);
-		int64_t b = (int64_t)sp->rgb[2] + (int64_t)sp->drgb[2] * (x0 - sp->x0);
-		pl_c15 *a = fr->pipe.acc + 3 * x0;
-		uint16_t *cv = fr->pipe.cov + x0;
-		for (x = x0; x < x1; x++, a += 3, cv++) {
-			int64_t v;
-			v = pl_asr64(r, 15); a[0] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			v = pl_asr64(g, 15); a[1] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			v = pl_asr64(b, 15); a[2] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			*cv = PL_C_ONE;
-			r += sp->drgb[0];
-			g += sp->drgb[1];
-			b += sp->drgb[2];
-		}
+		/* flat / Gouraud colour written straight: the common scan-line case */
+		int32_t i0 = x0 - sp->x0;
+		rgb_run(fr, x0, x1, (int64_t)sp->rgb[0] + (int64_t)sp->drgb[0] * i0,
+		        (int64_t)sp->rgb[1] + (int64_t)sp->drgb[1] * i0,
+		        (int64_t)sp->rgb[2] + (int64_t)sp->drgb[2] * i0, sp->drgb);
 		return;
 	}
 	for (x = x0; x < x1; x++) {

@@ -1658,6 +1658,20 @@ static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode,
 	int32_t y = w->row - f->yr * w->naa, k;   /* sub-rows from the reference */
 	int kind;
 	int64_t sa = pow2(ASH(f));
+	if (pmode == PL_PUT_DIRECT && !cover && w->kind >= 0 && w->kind != AT_ST &&
+	    (w->mode == PL_SHADE_FLAT || w->kind == AT_RGB) && pl_line_rgb_ok(fr)) {
+		/* opaque colour spans without aux: straight into the colour line */
+		int32_t rgb[3], drgb[3];
+		int flat = w->mode == PL_SHADE_FLAT;
+		for (k = 0; k < 3; k++) {
+			int64_t v = (int64_t)f->av[k] * 65536 +
+			            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * y) * sa;
+			rgb[k] = flat ? f->av[k] * 65536 : sat32(v);
+			drgb[k] = flat ? 0 : sat32((int64_t)f->aa[k] * sa);
+		}
+		pl_line_rgb(fr, x0, x1, rgb, drgb);
+		return;
+	}
 	memset(&sp, 0, sizeof sp);
 	sp.y = w->prow;
 	sp.x0 = x0;
