@@ -72,7 +72,7 @@ size_t ps_arena_bytes(const pl_frame *fr)
 	const pl_scene *s = fr->scene;
 	size_t n = pl_yscan_bytes(fr, pl_scene_prims(s)) + ((size_t)s->nobj + 1) * sizeof(uint32_t);
 	size_t sc = ps_scratch_bytes(), ch = chunk_bytes() + PS_XSCRATCH;
-	size_t per = sizeof(ps_piece) + sizeof(ps_sil) + PS_MAX_SAMP * sizeof(ps_samp) + 64;
+	size_t per = sizeof(ps_piece) + sizeof(ps_sil) + PS_MAX_SAMP * sizeof(ps_samp) + PS_MAX_SILP * sizeof(ps_silp) + 64;
 	n += (sc > ch ? sc : ch) + 4 * PL_ARENA_ALIGN;
 	if (has_transparent(s))
 		n += PS_MAX_TSPANS * sizeof(ps_tspan) + PL_ARENA_ALIGN;

@@ -110,9 +110,14 @@ typedef struct ps_sil {
 	ps_beta rb[2 * PS_MAX_ARCS];     /* contour ends on the boundary, sorted */
 	uint8_t rl[2 * PS_MAX_ARCS + 1]; /* rl[k]: region of the boundary after rb[k - 1] */
 	ps_arc arc[PS_MAX_ARCS];
-	ps_silp silp[PS_MAX_SILP];
-	ps_samp samp[1];                 /* nsamp entries */
+	ps_samp samp[1];                 /* nsamp entries, then the nsilp contour pieces */
 } ps_sil;
+
+/* The y-monotonic contour pieces of a silhouette block (after its samples). */
+static inline const ps_silp *ps_sil_pieces(const ps_sil *sl)
+{
+	return (const ps_silp *)(const void *)(sl->samp + sl->nsamp);
+}
 
 /* One piece of an active patch: the whole patch, or a part of it in front of
 ** the near plane. Local parameters (u, v) in [0, 1]^2 map to the patch's (s, t)

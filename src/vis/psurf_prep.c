@@ -746,9 +746,9 @@ static int trace_arc(psurf *ps, const ps_piece *pc, prep_scratch *sc, int nend, 
 
 /* Silhouette blocks come in sizes of 64-byte steps, so that the pool's free
 ** lists (one per size) can give them to the next pieces. */
-static size_t sil_size(unsigned nsamp)
+static size_t sil_size(unsigned nsamp, unsigned nsilp)
 {
-	size_t b = sizeof(ps_sil) + (size_t)(nsamp ? nsamp - 1 : 0) * sizeof(ps_samp);
+	size_t b = sizeof(ps_sil) + (size_t)(nsamp ? nsamp - 1 : 0) * sizeof(ps_samp) + nsilp * sizeof(ps_silp);
 	return (b + 63) & ~(size_t)63;
 }
 
@@ -1026,7 +1026,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 	}
 	/* the block: header, pieces, samples */
 	{
-		size_t bytes = sil_size(ns);
+		size_t bytes = sil_size(ns, nsilp);
 		uint32_t hnd = pl_pool_alloc(&ps->pool, bytes);
 		ps_sil *sl;
 		if (!hnd)
@@ -1035,8 +1035,8 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 		*sl = hdr;
 		sl->nsilp = nsilp;
 		sl->nsamp = ns;
-		memcpy(sl->silp, sc->silp, nsilp * sizeof(ps_silp));
 		memcpy(sl->samp, sc->samp, ns * sizeof(ps_samp));
+		memcpy((void *)(sl->samp + ns), sc->silp, nsilp * sizeof(ps_silp));
 		pc->sil = (uint16_t)hnd;
 		pc->sign = 0;
 		DBG("sil block: id %u narc %d nsilp %d nsamp %d bytes %zu\n", pc->id, narc, nsilp, ns, bytes);
@@ -1048,7 +1048,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 
 static size_t sil_bytes(const ps_sil *sl)
 {
-	return sil_size(sl->nsamp);
+	return sil_size(sl->nsamp, sl->nsilp);
 }
 
 void ps_free_piece(psurf *ps, uint16_t h)
@@ -1173,8 +1173,8 @@ static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, p
 	if (pc->sil) {
 		const ps_sil *sl = pl_pool_ptr(&ps->pool, pc->sil);
 		for (k = 0; k < sl->nsilp; k++) {
-			if (sl->silp[k].r0 < r0) r0 = sl->silp[k].r0;
-			if (sl->silp[k].r1 > r1) r1 = sl->silp[k].r1;
+			if (ps_sil_pieces(sl)[k].r0 < r0) r0 = ps_sil_pieces(sl)[k].r0;
+			if (ps_sil_pieces(sl)[k].r1 > r1) r1 = ps_sil_pieces(sl)[k].r1;
 		}
 	}
 	if (r0 > r1) {

@@ -849,7 +849,7 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 	if (sl) {
 		nreg = sl->narc + 1;
 		for (k = 0; k < sl->nsilp; k++) {
-			const ps_silp *sp = &sl->silp[k];
+			const ps_silp *sp = &ps_sil_pieces(sl)[k];
 			rend r;
 #ifdef PS_DEBUG
 			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
