@@ -1088,6 +1088,13 @@ int main(int argc, char **argv)
 	clock_t t0 = clock();
 	if (argc > 1 && strcmp(argv[1], "--measure") == 0)
 		return measure_main(argc, argv);
+	if (argc > 3 && strcmp(argv[1], "--hybrid") == 0) {
+		/* --hybrid TOL ORDER: the teapot's hybrid-against-pixel check alone */
+		CHECK(ref_setup(&teapot, "teapot", teapot_path, 1, eye, at, up, 35, 320, 240, 1, 40) == 0);
+		hybrid_vs_pixel(&teapot, atof(argv[2]), (unsigned)atoi(argv[3]), 1);
+		ref_free(&teapot);
+		return pl_test_report();
+	}
 	CHECK(ref_setup(&teapot, "teapot", teapot_path, 1, eye, at, up, 35, 320, 240, 1, 40) == 0);
 	printf("  reference teapot 320x240: %ld surface px, %.2f s\n", teapot.img.hits,
 	       (double)(clock() - t0) / CLOCKS_PER_SEC);
