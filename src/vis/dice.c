@@ -72,6 +72,13 @@ int pl_mesh_face_normal(const pl_mesh *m, uint32_t f, pl_nvec3 *n)
 	return 0;
 }
 
+/* pl_nvec3_dot() inline: unit vectors' products are below 2^60, so their sum
+** fits in 64 bits and one rounding gives the same value. */
+static inline pl_q30 unit_dot(pl_nvec3 a, pl_nvec3 b)
+{
+	return pl_sat32(pl_rshr64((int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z, 30), NULL);
+}
+
 int pl_mesh_corner_normals(const pl_mesh *m, pl_q30 crease_cos, pl_arena *a, pl_nvec3 **out)
 {
 	uint32_t nc = m->face_start[m->nface], f, k, v;
@@ -103,7 +110,7 @@ int pl_mesh_corner_normals(const pl_mesh *m, pl_q30 crease_cos, pl_arena *a, pl_
 			pl_q30 u[3];
 			for (q = start[vi]; q < start[vi + 1]; q++) {
 				pl_nvec3 g = fn[faces[q]];
-				if (faces[q] != f && pl_nvec3_dot(fn[f], g) < crease_cos)
+				if (faces[q] != f && unit_dot(fn[f], g) < crease_cos)
 					continue;
 				s[0] += g.x;
 				s[1] += g.y;

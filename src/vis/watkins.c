@@ -259,8 +259,18 @@ static int grow_slow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t
 	if (!nh)
 		return PL_ERR_NOMEM;
 	if (*h) {
-		memcpy(pl_pool_ptr(&w->pool, nh), *ptr, (size_t)*cap * sizeof(uint16_t));
-		pl_pool_free(&w->pool, *h, (size_t)*cap * sizeof(uint16_t));
+		/* the old block (64 * 2^k entries: a multiple of a face record) goes
+		** back as face-sized blocks, which the active set keeps asking for,
+		** rather than in a size only this array would ever ask for again */
+		uint32_t k, fu = (uint32_t)((sizeof(wface) + PL_POOL_UNIT - 1) / PL_POOL_UNIT);
+		size_t ob = (size_t)*cap * sizeof(uint16_t);
+		memcpy(pl_pool_ptr(&w->pool, nh), *ptr, ob);
+		if (ob % (fu * PL_POOL_UNIT) == 0) {
+			for (k = 0; k < ob / (fu * PL_POOL_UNIT); k++)
+				pl_pool_free(&w->pool, *h + k * fu, sizeof(wface));
+		} else {
+			pl_pool_free(&w->pool, *h, ob);
+		}
 	}
 	*h = nh;
 	*ptr = pl_pool_ptr(&w->pool, nh);
@@ -908,9 +918,27 @@ static const pl_material *face_mat(const wk *w, const wface *f)
 static int face_eye(const wk *w, const pl_mesh *m, uint32_t f, pl_vec3 *e, int *n)
 {
 	uint32_t a = m->face_start[f], b = m->face_start[f + 1], k;
-	for (k = a; k < b; k++)
-		if (pl_camera_to_eye(&w->fr->cam, m->pos[m->vidx[k]], &e[k - a]))
+	const pl_camera *c = &w->fr->cam;
+	for (k = a; k < b; k++) {
+		pl_vec3 p = m->pos[m->vidx[k]];
+		int64_t d0 = (int64_t)p.x - c->eye.x, d1 = (int64_t)p.y - c->eye.y, d2 = (int64_t)p.z - c->eye.z;
+		/* pl_camera_to_eye() without its wide sum: with |d| < 2^31 and |rot| <=
+		** 2^30 the three products sum below 2^63, and one rounding of the exact
+		** sum is what it computes */
+		if (d0 > -((int64_t)1 << 31) && d0 < ((int64_t)1 << 31) && d1 > -((int64_t)1 << 31) &&
+		    d1 < ((int64_t)1 << 31) && d2 > -((int64_t)1 << 31) && d2 < ((int64_t)1 << 31)) {
+			int64_t q[3];
+			int i;
+			for (i = 0; i < 3; i++) {
+				q[i] = pl_rshr64(c->rot[i][0] * d0 + c->rot[i][1] * d1 + c->rot[i][2] * d2, 30);
+				if (q[i] < INT32_MIN || q[i] > INT32_MAX)
+					return PL_ERR_RANGE;
+			}
+			e[k - a] = pl_vec3_make((int32_t)q[0], (int32_t)q[1], (int32_t)q[2]);
+		} else if (pl_camera_to_eye(c, p, &e[k - a])) {
 			return PL_ERR_RANGE;
+		}
+	}
 	*n = (int)(b - a);
 	return 0;
 }
@@ -1858,6 +1886,75 @@ static int solve_span_transp(wk *w, pend_emit *pe, int32_t x0, int32_t x1)
 	return 0;
 }
 
+/* cross_px() from the depth difference g0 >= 0 of f and g at x0 and the
+** difference s of their slopes (before: face_before(f, g)). */
+static inline int32_t cross_at(int64_t g0, int64_t s, int before, int32_t x0)
+{
+	int64_t k;
+	if (s >= 0)
+		return x0 + 1;
+	k = before ? (g0 + (-s) - 1) / (-s) : g0 / (-s) + 1;
+	if (k < 1)
+		k = 1;
+	return (int32_t)clamp64(x0 + k, x0 + 1, INT32_MAX);
+}
+
+/* solve_span() for a few faces (the usual case: 2 or 3), the same decisions
+** from each face's depth at the span's ends computed once: depth is an exact
+** integer affine function of the pixel, so stepping it is exact. */
+#define SOLVE_FAST 16
+static uint32_t solve_span_few(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_t cand,
+                               int *kept)
+{
+	const wface *F[SOLVE_FAST];
+	int64_t d0[SOLVE_FAST], d1[SOLVE_FAST], sl[SOLVE_FAST];
+	uint32_t np = w->npres, i, c = np, first = 0;
+	int whole = 1;
+	for (i = 0; i < np; i++) {
+		F[i] = FACE(w, w->pres[i]);
+		sl[i] = (int64_t)F[i]->za * pow2(ZSH(F[i]));
+		d0[i] = depth_at(w, F[i], x0);
+		d1[i] = d0[i] + sl[i] * (x1 - 1 - x0);
+		if (w->pres[i] == cand)
+			c = i;
+	}
+#define FRONT(a, b, d) ((d)[a] < (d)[b] || ((d)[a] == (d)[b] && face_before(F[a], F[b])))
+	if (c < np) {
+		/* last row's face, if present: in front of every other at both ends */
+		for (i = 0; i < np; i++)
+			if (i != c && (!FRONT(c, i, d0) || !FRONT(c, i, d1)))
+				break;
+		if (i == np) {
+			*kept = 1;
+			put_piece(w, pe, cand, x0, x1);
+			return cand;
+		}
+	}
+	while (x0 < x1) {
+		uint32_t wi = 0;
+		int32_t end = x1;
+		for (i = 1; i < np; i++)
+			if (FRONT(i, wi, d0))
+				wi = i;
+		for (i = 0; i < np; i++)
+			if (i != wi && FRONT(i, wi, d1)) {
+				int32_t e = cross_at(d0[i] - d0[wi], sl[i] - sl[wi], face_before(F[i], F[wi]), x0);
+				if (e < end)
+					end = e;
+			}
+		if (!first)
+			first = w->pres[wi];
+		else if (w->pres[wi] != first)
+			whole = 0;
+		put_piece(w, pe, w->pres[wi], x0, end);
+		for (i = 0; i < np; i++)
+			d0[i] += sl[i] * (end - x0);
+		x0 = end;
+	}
+#undef FRONT
+	return whole ? first : 0;
+}
+
 /* Resolves pixels [x0, x1) with the faces present; cand is a face to try first
 ** (last row's), 0 for none. Returns the single face that won the whole span,
 ** or 0 when it split (or was empty). *kept: cand won without a search. */
@@ -1872,6 +1969,8 @@ static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_
 		put_piece(w, pe, w->pres[0], x0, x1);
 		return w->pres[0];
 	}
+	if (np <= SOLVE_FAST)
+		return solve_span_few(w, pe, x0, x1, cand, kept);
 	if (cand) {
 		/* last row's face: it must be present (its handle may have been reused)
 		** and in front of every other face at both ends */
