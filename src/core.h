@@ -96,8 +96,13 @@ enum {
 	PL_M_PATCHES = 1u << 1,     /* draws patches directly (else dices them) */
 	PL_M_STREAMS = 1u << 2,     /* no frame buffer: O(width) line memory */
 	PL_M_RESOLVE = 1u << 3,     /* uses PL_PUT_RESOLVE (needs the pipeline's fragment line) */
-	PL_M_SHADES = 1u << 4       /* computes final colours itself, shadows included (ray
+	PL_M_SHADES = 1u << 4,      /* computes final colours itself, shadows included (ray
 	                               tracing): the frame gets no shadow resolver */
+	PL_M_DIRECT = 1u << 5       /* with aa 1, no transmitting material and flat or
+	                               Gouraud shading, every span is opaque, DIRECT,
+	                               colour only (Z | RGB) and the spans of a row are
+	                               disjoint: the pipeline may pack them straight into
+	                               the output line (pl_pipe_init decides) */
 };
 
 struct pl_method {
@@ -167,6 +172,11 @@ struct pl_frame {
 		int32_t px0, px1;       /* the same for the previous row (cleared at begin) */
 		int fast_bg;            /* pixels pack independently (no dither, >= 8 bpp,
 		                           not YUV): background is packed once per line run */
+		int direct;             /* PL_M_DIRECT granted: no acc / cov, spans are packed
+		                           into `line` as they come (fast_bg formats) */
+		uint8_t *line;          /* direct: the output line of this row */
+		uint32_t covered;       /* direct: pixels written this row */
+		int pending;            /* direct: the port's sync error, for pl_line_end */
 	} pipe;
 };
 

@@ -367,6 +367,98 @@ static void test_no_cracks(void)
 	pl_file_scene_free(&fs);
 }
 
+
+/* Watkins' spans packed straight into the output line (PL_M_DIRECT: no colour
+** line) give the bytes and figures of the colour-line path, which a frame with
+** aux takes; the double-buffered port gets its sync calls and its error. */
+static void aux_nop(void *ctx, int32_t y, const pl_aux_line *al)
+{
+	(void)ctx;
+	(void)y;
+	(void)al;
+}
+
+static int nsync, sync_fail;
+static int rec_sync(void *ctx)
+{
+	(void)ctx;
+	return ++nsync == sync_fail ? PL_ERR_DEVICE : 0;
+}
+
+static const pl_port_ops rec_sync_ops = { rec_begin, rec_line, rec_sync, rec_field, rec_end };
+
+static int render_direct(const pl_scene *s, pl_format f, pl_order o, int with_aux, unsigned nbuf,
+                         pl_shading sh, rec *r, pl_stats *st)
+{
+	static unsigned char buf[4 << 20];
+	pl_arena a;
+	pl_port port;
+	pl_render_opts opts;
+	pl_view v;
+	front_view(&v, 12);
+	memset(r, 0, sizeof *r);
+	r->fail_at = -1;
+	port.ops = nbuf == 2 ? &rec_sync_ops : &rec_ops;
+	port.ctx = r;
+	port.format = f;
+	port.order = o;
+	port.line_buffers = nbuf;
+	pl_render_opts_default(&opts);
+	opts.method = &pl_method_watkins;
+	opts.shading = sh;
+	opts.dither = PL_DITHER_NONE;
+	opts.background[0] = 3000;
+	opts.background[1] = 20000;
+	opts.background[2] = 32768;
+	if (with_aux)
+		opts.aux = aux_nop;
+	pl_arena_init(&a, buf, sizeof buf);
+	return pl_render(s, &v, &opts, &port, &a, st);
+}
+
+static void test_direct_pack(void)
+{
+	static rec r0, r1;
+	static const pl_format fmts[] = { PL_FMT_RGB888, PL_FMT_BGR888, PL_FMT_XRGB8888,
+	                                  PL_FMT_XBGR8888, PL_FMT_RGB565, PL_FMT_GRAY8 };
+	static const pl_shading shs[] = { PL_SHADE_GOURAUD, PL_SHADE_FLAT };
+	const pl_scene *scenes[2];
+	pl_stats s0, s1;
+	unsigned i, k, q;
+	int y;
+	make_grid(7);
+	scenes[0] = &gscene;
+	scenes[1] = &bump_scene;
+	for (q = 0; q < 2; q++)
+		for (k = 0; k < 2; k++)
+			for (i = 0; i < sizeof fmts / sizeof fmts[0]; i++) {
+				int same = 1;
+				CHECK_EQ(render_direct(scenes[q], fmts[i], PL_ORDER_RASTER, 1, 1, shs[k], &r0, &s0), 0);
+				CHECK_EQ(render_direct(scenes[q], fmts[i], i & 1 ? PL_ORDER_INTERLACED : PL_ORDER_RASTER,
+				                       0, 1 + (i & 1), shs[k], &r1, &s1), 0);
+				for (y = 0; y < H; y++)
+					if (memcmp(r0.frame[y], r1.frame[y], sizeof r0.frame[y]))
+						same = 0;
+				CHECK(same);
+				CHECK_EQ(s0.covered, s1.covered);
+				CHECK(s0.covered > 100 && s0.covered < W * H);
+				CHECK_EQ(r1.nrows, H);
+				/* no colour line: 8 bytes a pixel less */
+				CHECK(s1.arena_peak + 8 * W <= s0.arena_peak);
+			}
+	/* two line buffers: sync before a buffer is reused, its error ends the frame */
+	nsync = 0;
+	sync_fail = 0;
+	CHECK_EQ(render_direct(&gscene, PL_FMT_RGB888, PL_ORDER_RASTER, 0, 2, PL_SHADE_GOURAUD, &r1, &s1), 0);
+	CHECK_EQ(nsync, H - 2);
+	nsync = 0;
+	sync_fail = 5;
+	CHECK_EQ(render_direct(&gscene, PL_FMT_RGB888, PL_ORDER_RASTER, 0, 2, PL_SHADE_GOURAUD, &r1, &s1),
+	         PL_ERR_DEVICE);
+	CHECK_EQ(r1.ends, 0);
+	CHECK(r1.nrows < H);
+}
+
 int main(void)
 {
 	make_bump();
@@ -376,5 +468,6 @@ int main(void)
 	RUN(test_port_error_and_arena);
 	RUN(test_mem_port);
 	RUN(test_no_cracks);
+	RUN(test_direct_pack);
 	return pl_test_report();
 }

@@ -71,6 +71,99 @@ size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
 	return n;
 }
 
+/* Whether the frame's method may have its spans packed straight into the output
+** line (PL_M_DIRECT): pixels that pack independently and no dither (so the bytes
+** are those the colour line would give), nothing composited (no coverage, no
+** transmission), colours only (flat, Gouraud), no fragment line, no analysis and
+** no shadows. */
+static int can_direct(const pl_frame *fr, int want_frags)
+{
+	const pl_render_opts *o = fr->opts;
+	const pl_scene *sc = fr->scene;
+	uint32_t k;
+	if (!fr->pipe.fast_bg || !fr->method || !(fr->method->flags & PL_M_DIRECT) || !o || !sc ||
+	    wants_frags(fr, want_frags) || o->aa != 1 || o->shadows ||
+	    (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF) ||
+	    (fr->shade_mesh != PL_SHADE_FLAT && fr->shade_mesh != PL_SHADE_GOURAUD) ||
+	    (fr->shade_patch != PL_SHADE_FLAT && fr->shade_patch != PL_SHADE_GOURAUD))
+		return 0;
+	for (k = 0; k < sc->nmat; k++)
+		if (sc->mat[k].transmit > 0)
+			return 0;
+	return 1;
+}
+
+/* Direct: the buffer row y is packed into (the port may still be sending it
+** when it asked for two), filled with the background. */
+static void direct_begin(pl_frame *fr)
+{
+	const pl_port *port = fr->port;
+	size_t bpp = pl_format_bpp(port->format) / 8, n = (size_t)fr->width * bpp, have;
+	uint8_t *out = fr->pipe.out[fr->pipe.out_i];
+	int err;
+	if (fr->pipe.nout == 2) {
+		if (fr->pipe.emitted >= 2 && port->ops->sync && (err = port->ops->sync(port->ctx)) &&
+		    !fr->pipe.pending)
+			fr->pipe.pending = err;
+		fr->pipe.out_i ^= 1;
+	}
+	pl_pixel_pack_line(port->format, fr->dither, fr->pipe.y, 1, fr->opts->background, NULL, out);
+	for (have = bpp; have < n; have *= 2)
+		memcpy(out + have, out, have * 2 <= n ? have : n - have);
+	fr->pipe.line = out;
+	fr->pipe.covered = 0;
+}
+
+/* Direct: pixels [x0, x1) packed from colour r, g, b (Q30 at x0) stepped by
+** drgb, clamped as the colour line would hold them. */
+#define DIRECT_RUN 32
+static void direct_rgb(pl_frame *fr, int32_t x0, int32_t x1, int64_t r, int64_t g, int64_t b,
+                       const int32_t drgb[3])
+{
+	pl_c15 buf[3 * DIRECT_RUN];
+	pl_format f = fr->port->format;
+	size_t bpp = pl_format_bpp(f) / 8;
+	int64_t last = (int64_t)x1 - x0 - 1;
+	fr->pipe.covered += (uint32_t)(x1 - x0);
+	if ((f == PL_FMT_RGB888 || f == PL_FMT_BGR888 || f == PL_FMT_XRGB8888 || f == PL_FMT_XBGR8888) &&
+	    r >= 0 && r <= PL_Q30_ONE && g >= 0 && g <= PL_Q30_ONE && b >= 0 && b <= PL_Q30_ONE &&
+	    r + drgb[0] * last >= 0 && r + drgb[0] * last <= PL_Q30_ONE &&
+	    g + drgb[1] * last >= 0 && g + drgb[1] * last <= PL_Q30_ONE &&
+	    b + drgb[2] * last >= 0 && b + drgb[2] * last <= PL_Q30_ONE) {
+		/* 8 bits a channel and the colour in range at both ends (so everywhere:
+		** it is affine): the bytes pl_pixel_pack_line() makes, without the
+		** colour line; X of the 32-bit formats is the background's 0xFF */
+		int swap = f == PL_FMT_BGR888 || f == PL_FMT_XRGB8888;   /* blue first */
+		uint32_t c0 = (uint32_t)(swap ? b : r), c1 = (uint32_t)g, c2 = (uint32_t)(swap ? r : b);
+		int32_t d0 = swap ? drgb[2] : drgb[0], d1 = drgb[1], d2 = swap ? drgb[0] : drgb[2];
+		uint8_t *o = fr->pipe.line + (size_t)x0 * bpp, *end = o + (size_t)(x1 - x0) * bpp;
+		for (; o < end; o += bpp) {
+			o[0] = (uint8_t)(((c0 >> 15) * 255u + 16384u) >> 15);
+			o[1] = (uint8_t)(((c1 >> 15) * 255u + 16384u) >> 15);
+			o[2] = (uint8_t)(((c2 >> 15) * 255u + 16384u) >> 15);
+			c0 = (uint32_t)((int32_t)c0 + d0);
+			c1 = (uint32_t)((int32_t)c1 + d1);
+			c2 = (uint32_t)((int32_t)c2 + d2);
+		}
+		return;
+	}
+	while (x0 < x1) {
+		int32_t n = x1 - x0 > DIRECT_RUN ? DIRECT_RUN : x1 - x0, i;
+		for (i = 0; i < n; i++) {
+			int64_t v;
+			v = pl_asr64(r, 15); buf[3 * i] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			v = pl_asr64(g, 15); buf[3 * i + 1] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			v = pl_asr64(b, 15); buf[3 * i + 2] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
+			r += drgb[0];
+			g += drgb[1];
+			b += drgb[2];
+		}
+		pl_pixel_pack_line(fr->port->format, fr->dither, fr->pipe.y, n, buf, NULL,
+		                   fr->pipe.line + (size_t)x0 * bpp);
+		x0 += n;
+	}
+}
+
 int pl_pipe_init(pl_frame *fr, int want_frags)
 {
 	size_t w = (size_t)fr->width;
@@ -79,6 +172,17 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	fr->pipe.y = -1;
 	fr->pipe.line_bytes = pl_format_line_bytes(fr->port->format, fr->width);
 	fr->pipe.nout = fr->port->line_buffers == 2 ? 2 : 1;
+	fr->pipe.fast_bg = pl_dither_resolve(fr->port->format, fr->dither) == PL_DITHER_NONE &&
+	                   pl_format_bpp(fr->port->format) >= 8 &&
+	                   fr->port->format != PL_FMT_YUYV && fr->port->format != PL_FMT_UYVY;
+	fr->pipe.direct = can_direct(fr, want_frags);
+	if (fr->pipe.direct) {
+		/* no colour line: spans are packed into the output line as they come */
+		for (i = 0; i < fr->pipe.nout; i++)
+			if (!(fr->pipe.out[i] = pl_arena_alloc(fr->arena, fr->pipe.line_bytes)))
+				return PL_ERR_NOMEM;
+		return 0;
+	}
 	fr->pipe.acc = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15));
 	fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t));
 	if (!fr->pipe.acc || !fr->pipe.cov)
@@ -97,9 +201,6 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
 	memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
 	fr->pipe.px0 = fr->pipe.px1 = 0;
-	fr->pipe.fast_bg = pl_dither_resolve(fr->port->format, fr->dither) == PL_DITHER_NONE &&
-	                   pl_format_bpp(fr->port->format) >= 8 &&
-	                   fr->port->format != PL_FMT_YUYV && fr->port->format != PL_FMT_UYVY;
 	return 0;
 }
 
@@ -109,6 +210,11 @@ void pl_line_begin(pl_frame *fr, int32_t y)
 	size_t a = (size_t)fr->pipe.px0, n = (size_t)(fr->pipe.px1 - fr->pipe.px0);
 	fr->pipe.y = y;
 	fr->pipe.resolved_shaded = 0;
+	if (fr->pipe.direct) {
+		fr->pipe.frags = NULL;
+		direct_begin(fr);
+		return;
+	}
 	/* only the pixels the last row wrote are not empty */
 	memset(fr->pipe.acc + 3 * a, 0, 3 * n * sizeof(pl_c15));
 	memset(fr->pipe.cov + a, 0, n * sizeof(uint16_t));
@@ -385,6 +491,10 @@ void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
 {
 	int64_t n = (int64_t)x1 - x0 - 1;
 	int k;
+	if (fr->pipe.direct) {
+		direct_rgb(fr, x0, x1, rgb[0], rgb[1], rgb[2], drgb);
+		return;
+	}
 	touch(fr, x0, x1);
 	/* the colour is affine along the span: when both ends are inside [0, 1]
 	** every pixel is, and the clamps go (the values are the same) */
@@ -421,6 +531,16 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 	unsigned attrs = sp->interp | sp->array;
 	if (x0 >= x1 || !sp->id)
 		return;
+	if (fr->pipe.direct) {
+		/* only opaque DIRECT colour spans come (PL_M_DIRECT) */
+		int32_t i0 = x0 - sp->x0;
+		PL_ASSERT(mode == PL_PUT_DIRECT && attrs == (PL_SPAN_Z | PL_SPAN_RGB) && !sp->array);
+		if (mode == PL_PUT_DIRECT && (attrs & PL_SPAN_RGB) && !sp->array)
+			direct_rgb(fr, x0, x1, (int64_t)sp->rgb[0] + (int64_t)sp->drgb[0] * i0,
+			           (int64_t)sp->rgb[1] + (int64_t)sp->drgb[1] * i0,
+			           (int64_t)sp->rgb[2] + (int64_t)sp->drgb[2] * i0, sp->drgb);
+		return;
+	}
 	if ((mode == PL_PUT_OVER || mode == PL_PUT_ADD) && !fr->pipe.resolved_shaded)
 		shade_resolved(fr);
 	if (mode != PL_PUT_RESOLVE)
@@ -509,6 +629,16 @@ int pl_line_end(pl_frame *fr)
 	uint32_t covered = 0;
 	int err;
 	int32_t first;
+	if (fr->pipe.direct) {
+		if ((err = fr->pipe.pending)) {
+			fr->pipe.pending = 0;
+			return err;
+		}
+		if (fr->stats)
+			fr->stats->covered += fr->pipe.covered;
+		out = fr->pipe.line;
+		goto send;
+	}
 	if (!fr->pipe.resolved_shaded)
 		shade_resolved(fr);
 	if (fr->pipe.x1 < fr->pipe.x0)
@@ -564,6 +694,7 @@ int pl_line_end(pl_frame *fr)
 	}
 	fr->pipe.px0 = fr->pipe.x0;
 	fr->pipe.px1 = fr->pipe.x1;
+send:
 	if ((err = port->ops->line(port->ctx, y, out, fr->pipe.line_bytes)))
 		return err;
 	if (fr->opts->aux && fr->pipe.frags) {

@@ -2991,7 +2991,7 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 }
 
 const pl_method pl_method_watkins = {
-	"watkins", PL_M_MESHES | PL_M_STREAMS, watkins_render, watkins_arena_bytes
+	"watkins", PL_M_MESHES | PL_M_STREAMS | PL_M_DIRECT, watkins_render, watkins_arena_bytes
 };
 
 size_t pl_scene_triangles_bytes(const pl_frame *fr)
