@@ -146,6 +146,7 @@ check:
 	$(MAKE) test CC=clang BUILD=build/clang
 	$(MAKE) cross
 	$(MAKE) install-check
+	$(MAKE) firmware-test
 	@# the ports against the kernel's own drivers in a VM (TCG: timing under heavy
 	@# host load has failed a run in ten; one retry, and the log says so)
 	$(MAKE) vm-test || { echo "vm-test: failed once, retrying"; $(MAKE) vm-test; }
@@ -272,11 +273,15 @@ vm-test: $(VM_BINS) $(BUILD)/bin/plrender
 # gcc-arm-none-eabi (+ libnewlib-arm-none-eabi) and gcc-riscv64-unknown-elf.
 # FW_PATTERN=1 runs the interim test pattern instead of pl_render (the chain
 # without the core); FW_METHODS="watkins hybrid" tests only those methods.
-# Not part of `make check` yet.
+# `make check` runs it with every method (about 8 minutes on 2 cores).
 FW_PATTERN  ?= 0
 FW_DIR      := $(BUILD)/firmware$(if $(filter 1,$(FW_PATTERN)),-pattern)
-FW_TIMEOUT  ?= 300
-CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections
+FW_TIMEOUT  ?= 900
+# The m3 and OLED images link the core built lean (examples/firmware/fw_config.h:
+# the PL_WITH_ knobs of config.h) with per-function stack figures (.su, .ci) for
+# tests/firmware/stack.sh; the m4 and rv32 images link the full core.
+CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffunction-sections -fdata-sections \
+               -include examples/firmware/fw_config.h -fstack-usage -fcallgraph-info=su
 # Debian's RV32 toolchain has no libc headers: the firmware's own string.h;
 # -misa-spec=2.2 keeps CSR instructions in the base ISA with the rv32imac libgcc.
 CROSS_FWRV  := $(CROSS_RV32) -misa-spec=2.2 -Iexamples/firmware/libc
@@ -289,6 +294,7 @@ FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.
 $(eval $(call example_rule,scene2c))
 all: $(BUILD)/bin/scene2c
 $(eval $(call cross_rule,m3,$(CROSS_M3),arm-none-eabi))
+$(BUILD)/cross-m3/libpatchline.a: examples/firmware/fw_config.h
 $(eval $(call cross_rule,fwrv32,$(CROSS_FWRV),riscv64-unknown-elf))
 
 # The teapot as const data; the per-image arena headers are made by run.sh.

@@ -17,6 +17,7 @@
 extern uint32_t __data_load[], __data_start[], __data_end[];
 extern uint32_t __bss_start[], __bss_end[];
 extern uint32_t __stack_bottom[], __stack_top[];
+extern uint32_t __psram_start[], __psram_end[];   /* empty unless the board has one */
 
 int main(void);
 void fw_crt_start(void) __attribute__((noreturn, used));
@@ -29,6 +30,7 @@ void fw_crt_start(void)
 	for (p = __stack_bottom; p < limit; p++) *p = FW_STACK_PAINT;
 	for (p = __data_start; p < __data_end; p++) *p = __data_load[p - __data_start];
 	for (p = __bss_start; p < __bss_end; p++) *p = 0;
+	for (p = __psram_start; p < __psram_end; p++) *p = 0;
 	fw_exit(main());
 }
 

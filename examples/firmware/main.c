@@ -16,6 +16,11 @@
 **                frame (FW_ARENA_PEAK, the default: the scene and view are fixed)
 **   FW_ARENA_EXTRA  bytes more (a 32-bit target may need a little more than the
 **                64-bit host measured: the test adds what the image reports short)
+**   FW_ARENA_PSRAM  the arena in the board's second RAM (mps2: 16 MiB PSRAM), for
+**                the frame-buffer methods that need more than its 4 MiB of SRAM
+** The arena is sized for this very frame: a render that needs more returns
+** PL_ERR_NOMEM (the pl_arena never writes past its buffer), the image reports
+** arena_short= and fails; it never overruns.
 ** Reports go to the semihosting console as "fw: key=value ..." lines.
 */
 #include "fw.h"
@@ -72,7 +77,11 @@
 #endif
 
 /* The one static arena: everything the render needs beyond its stack. */
+#ifdef FW_ARENA_PSRAM
+static uint64_t arena[(FW_ARENA_SIZE + FW_ARENA_EXTRA + 7) / 8] __attribute__((section(".psram")));
+#else
 static uint64_t arena[(FW_ARENA_SIZE + FW_ARENA_EXTRA + 7) / 8];
+#endif
 
 static int one_frame(pl_order order, const char *tag)
 {

@@ -41,6 +41,27 @@
 #define PL_CATMULL_MAX_DEPTH 16
 #endif
 
+/* Lean builds (firmware): each PL_WITH_ knob is 1 (compiled in) by default; 0 leaves
+** the feature out so --gc-sections drops its code, and a render that asks for it
+** fails with PL_ERR_UNSUPPORTED instead. */
+
+/* Pixel formats compiled in: bit (1 << PL_FMT_x) per pl_format; a port in a format
+** left out makes pl_render() fail (PL_ERR_UNSUPPORTED). */
+#ifndef PL_WITH_FORMATS
+#define PL_WITH_FORMATS 0xFFFFu
+#endif
+
+/* Error-diffusion dithering (PL_DITHER_DIFFUSE). */
+#ifndef PL_WITH_DIFFUSION
+#define PL_WITH_DIFFUSION 1
+#endif
+
+/* The patch scan-line methods (pixel, blend, hybrid, blinn, whitted) also draw the
+** polygon meshes of a mixed scene; 0: patch-only scenes (a mesh: PL_ERR_UNSUPPORTED). */
+#ifndef PL_WITH_PATCH_METHOD_MESHES
+#define PL_WITH_PATCH_METHOD_MESHES 1
+#endif
+
 /* Programmer-error assertions; data errors are return codes, never asserts. */
 #ifndef PL_ASSERT
 #define PL_ASSERT(c) ((void)0)

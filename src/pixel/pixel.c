@@ -392,6 +392,10 @@ static void pack_rgb_diff(const uint32_t m[3], const unsigned sh[3], unsigned nb
 static const uint32_t m332[3] = { 7, 7, 3 }, m565[3] = { 31, 63, 31 };
 static const unsigned s332[3] = { 5, 2, 0 }, s565[3] = { 11, 5, 0 }, s565b[3] = { 0, 5, 11 };
 
+/* Formats left out of the build (PL_WITH_FORMATS, config.h) pack nothing, so
+** their code goes; pl_render() refuses them before any line is packed. */
+#define FMT_IN(f) ((PL_WITH_FORMATS >> (f)) & 1u)
+
 void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
                         const pl_c15 *rgb, int16_t *err, uint8_t *out)
 {
@@ -401,17 +405,17 @@ void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
 		return;
 	PL_ASSERT(rgb && out);
 	d = pl_dither_resolve(f, d);
-	if (d == PL_DITHER_DIFFUSE && !err)
+	if (d == PL_DITHER_DIFFUSE && (!err || !PL_WITH_DIFFUSION))
 		d = PL_DITHER_ORDERED;
 	if (d == PL_DITHER_DIFFUSE) {
 		switch (f) {
-		case PL_FMT_MONO1: pack_gray_diff(1, width, rgb, err, out); break;
-		case PL_FMT_GRAY4: pack_gray_diff(4, width, rgb, err, out); break;
-		case PL_FMT_GRAY8: pack_gray_diff(8, width, rgb, err, out); break;
-		case PL_FMT_RGB332: pack_rgb_diff(m332, s332, 1, 0, width, rgb, err, out); break;
-		case PL_FMT_RGB565: pack_rgb_diff(m565, s565, 2, 0, width, rgb, err, out); break;
-		case PL_FMT_BGR565: pack_rgb_diff(m565, s565b, 2, 0, width, rgb, err, out); break;
-		case PL_FMT_RGB565BE: pack_rgb_diff(m565, s565, 2, 1, width, rgb, err, out); break;
+		case PL_FMT_MONO1: if (FMT_IN(PL_FMT_MONO1)) pack_gray_diff(1, width, rgb, err, out); break;
+		case PL_FMT_GRAY4: if (FMT_IN(PL_FMT_GRAY4)) pack_gray_diff(4, width, rgb, err, out); break;
+		case PL_FMT_GRAY8: if (FMT_IN(PL_FMT_GRAY8)) pack_gray_diff(8, width, rgb, err, out); break;
+		case PL_FMT_RGB332: if (FMT_IN(PL_FMT_RGB332)) pack_rgb_diff(m332, s332, 1, 0, width, rgb, err, out); break;
+		case PL_FMT_RGB565: if (FMT_IN(PL_FMT_RGB565)) pack_rgb_diff(m565, s565, 2, 0, width, rgb, err, out); break;
+		case PL_FMT_BGR565: if (FMT_IN(PL_FMT_BGR565)) pack_rgb_diff(m565, s565b, 2, 0, width, rgb, err, out); break;
+		case PL_FMT_RGB565BE: if (FMT_IN(PL_FMT_RGB565BE)) pack_rgb_diff(m565, s565, 2, 1, width, rgb, err, out); break;
 		default: break;  /* resolve() gives DIFFUSE only for the formats above */
 		}
 		return;
@@ -419,19 +423,19 @@ void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
 	/* (uint32_t)y & 7: the row's place in the matrix for any y, negative too. */
 	tr = d == PL_DITHER_ORDERED ? bayer_t[(uint32_t)y & 7u] : none_t;
 	switch (f) {
-	case PL_FMT_MONO1: pack_gray_thr(1, tr, width, rgb, out); break;
-	case PL_FMT_GRAY4: pack_gray_thr(4, tr, width, rgb, out); break;
-	case PL_FMT_GRAY8: pack_gray_thr(8, tr, width, rgb, out); break;
-	case PL_FMT_RGB332: pack_332_thr(tr, width, rgb, out); break;
-	case PL_FMT_RGB565: pack_565_thr(0, 2, 0, tr, width, rgb, out); break;
-	case PL_FMT_BGR565: pack_565_thr(2, 0, 0, tr, width, rgb, out); break;
-	case PL_FMT_RGB565BE: pack_565_thr(0, 2, 1, tr, width, rgb, out); break;
-	case PL_FMT_RGB888: pack_888(0, 2, width, rgb, out); break;
-	case PL_FMT_BGR888: pack_888(2, 0, width, rgb, out); break;
-	case PL_FMT_XRGB8888: pack_8888(2, 0, width, rgb, out); break;
-	case PL_FMT_XBGR8888: pack_8888(0, 2, width, rgb, out); break;
-	case PL_FMT_YUYV: pack_yuv(0, 1, 3, width, rgb, out); break;
-	case PL_FMT_UYVY: pack_yuv(1, 0, 2, width, rgb, out); break;
+	case PL_FMT_MONO1: if (FMT_IN(PL_FMT_MONO1)) pack_gray_thr(1, tr, width, rgb, out); break;
+	case PL_FMT_GRAY4: if (FMT_IN(PL_FMT_GRAY4)) pack_gray_thr(4, tr, width, rgb, out); break;
+	case PL_FMT_GRAY8: if (FMT_IN(PL_FMT_GRAY8)) pack_gray_thr(8, tr, width, rgb, out); break;
+	case PL_FMT_RGB332: if (FMT_IN(PL_FMT_RGB332)) pack_332_thr(tr, width, rgb, out); break;
+	case PL_FMT_RGB565: if (FMT_IN(PL_FMT_RGB565)) pack_565_thr(0, 2, 0, tr, width, rgb, out); break;
+	case PL_FMT_BGR565: if (FMT_IN(PL_FMT_BGR565)) pack_565_thr(2, 0, 0, tr, width, rgb, out); break;
+	case PL_FMT_RGB565BE: if (FMT_IN(PL_FMT_RGB565BE)) pack_565_thr(0, 2, 1, tr, width, rgb, out); break;
+	case PL_FMT_RGB888: if (FMT_IN(PL_FMT_RGB888)) pack_888(0, 2, width, rgb, out); break;
+	case PL_FMT_BGR888: if (FMT_IN(PL_FMT_BGR888)) pack_888(2, 0, width, rgb, out); break;
+	case PL_FMT_XRGB8888: if (FMT_IN(PL_FMT_XRGB8888)) pack_8888(2, 0, width, rgb, out); break;
+	case PL_FMT_XBGR8888: if (FMT_IN(PL_FMT_XBGR8888)) pack_8888(0, 2, width, rgb, out); break;
+	case PL_FMT_YUYV: if (FMT_IN(PL_FMT_YUYV)) pack_yuv(0, 1, 3, width, rgb, out); break;
+	case PL_FMT_UYVY: if (FMT_IN(PL_FMT_UYVY)) pack_yuv(1, 0, 2, width, rgb, out); break;
 	default: break;
 	}
 }

@@ -146,6 +146,9 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	if ((unsigned)port->format >= PL_FMT_COUNT || (unsigned)port->order > PL_ORDER_INTERLACED_BOTTOM ||
 	    port->line_buffers > 2)
 		return PL_ERR_ARG;
+	/* left out of this build (config.h) */
+	if (!((PL_WITH_FORMATS >> port->format) & 1u) || (!PL_WITH_DIFFUSION && o->dither == PL_DITHER_DIFFUSE))
+		return PL_ERR_UNSUPPORTED;
 	if (view->width < 1 || view->height < 1 || view->width > PL_MAX_WIDTH ||
 	    view->height > PL_MAX_HEIGHT)
 		return PL_ERR_ARG;

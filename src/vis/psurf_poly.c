@@ -11,8 +11,12 @@
 ** perspective-correct w (1/w is affine in the image), so that a polygon cutting
 ** a patch meets it on the true intersection curve; attributes perspective
 ** correct. Transparent faces are composited back to front with the transparent
-** patch spans (psurf.c). Memory: the active triangles only. */
+** patch spans (psurf.c). Memory: the active triangles only.
+** PL_WITH_PATCH_METHOD_MESHES 0 (config.h) compiles the stubs at the end instead:
+** a scene with a mesh is refused before the scan. */
 #include "psurf.h"
+
+#if PL_WITH_PATCH_METHOD_MESHES
 
 /* attribute slots of a clipped corner */
 enum { A_N = 0, A_RGB = 3, NATTR = 6 };
@@ -441,3 +445,36 @@ size_t ps_faces_bytes(const pl_frame *fr)
 	n += (nf + 6 * (size_t)pl_scene_prims(s)) * ((sizeof(struct ps_tri) + 15) & ~(size_t)15);
 	return n;
 }
+
+#else /* !PL_WITH_PATCH_METHOD_MESHES: patch-only scenes */
+
+int ps_faces_init(psurf *ps)
+{
+	uint32_t k;
+	ps->corner = NULL;
+	for (k = 0; k < ps->fr->scene->nobj; k++)
+		if (ps->fr->scene->obj[k].mesh)
+			return PL_ERR_UNSUPPORTED;
+	return 0;
+}
+
+/* never reached: ps_faces_init() refused every scene with a mesh */
+int ps_enter_face(psurf *ps, const pl_object *o, uint32_t f)
+{
+	(void)ps, (void)o, (void)f;
+	return PL_ERR_UNSUPPORTED;
+}
+
+int ps_face_rows(const psurf *ps, const pl_object *o, uint32_t f, int32_t *y0, int32_t *y1)
+{
+	(void)ps, (void)o, (void)f, (void)y0, (void)y1;
+	return PL_ERR_UNSUPPORTED;
+}
+
+void ps_row_faces(psurf *ps) { (void)ps; }
+void ps_retire_faces(psurf *ps) { (void)ps; }
+void ps_collect_faces(psurf *ps, void (*add)(psurf *ps, uint16_t h, int64_t key)) { (void)ps, (void)add; }
+void ps_draw_face_row(psurf *ps, uint16_t h) { (void)ps, (void)h; }
+size_t ps_faces_bytes(const pl_frame *fr) { (void)fr; return 0; }
+
+#endif

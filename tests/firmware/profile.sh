@@ -1,12 +1,12 @@
 #!/bin/sh
-# profile.sh ELF PROF [N]: the N (default 15) functions of ELF that executed the
+# profile.sh ELF PROF [N [NM]]: the N (default 15) functions of ELF that executed the
 # most instructions, from the per-block counts the insn plugin writes with
 # prof=PROF ("vaddr instructions executions" per translated block). A block is
 # charged to the function its first instruction is in, and a block left early
 # by an exception is counted whole: a profile, not the exact per-frame count.
 set -u
-elf=$1 prof=$2 n=${3:-15}
-case $(file -b "$elf" 2>/dev/null) in *RISC-V*) nm=riscv64-unknown-elf-nm ;; *) nm=arm-none-eabi-nm ;; esac
+# NM: the target's nm (default arm-none-eabi-nm).
+elf=$1 prof=$2 n=${3:-15} nm=${4:-arm-none-eabi-nm}
 $nm -n "$elf" | awk '$2 ~ /^[tTwW]$/ { print $1, $3 }' |
 awk '
 	function hex(x,  i, v) { x = tolower(x); v = 0

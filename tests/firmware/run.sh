@@ -109,10 +109,11 @@ else
 fi
 
 # ---- building an image ------------------------------------------------------------
-# hdr METHOD W H FORMAT: scene2c's header for these settings (cached per settings).
+# hdr METHOD W H FORMAT: scene2c's header for these settings (cached per settings,
+# made again when scene2c, and so the core it measures the arena with, is newer).
 hdr() {
 	h=$FW_DIR/hdr/$1-${2}x$3-$4.h
-	if [ ! -f "$h" ]; then
+	if [ ! -f "$h" ] || [ "$SCENE2C" -nt "$h" ]; then
 		mkdir -p "$FW_DIR/hdr"
 		if [ "$1" = pattern ]; then
 			"$SCENE2C" $SCENE -o /dev/null --header "$h.tmp" --name fw || return 1
@@ -176,12 +177,28 @@ short_by() {
 		awk '$1 > m { m = $1 } END { print m + 0 }'
 }
 
-# sizes ELF PREFIX -> "flash data bss text rodata"
+# sizes ELF PREFIX -> "flash data bss text rodata" (bss: .bss + .psram, where
+# the mps2 images keep an arena too large for the SRAM)
 sizes() {
 	$2-size -A "$1" | awk '
 		$1 == ".text" { t = $2 } $1 == ".rodata" { r = $2 } $1 == ".ARM.exidx" { x = $2 }
-		$1 == ".data" { d = $2 } $1 == ".bss" { b = $2 }
+		$1 == ".data" { d = $2 } $1 == ".bss" || $1 == ".psram" { b += $2 }
 		END { printf "%d %d %d %d %d\n", t + r + x + d, d, b, t, r + x }'
+}
+
+# stack_static TAG METHOD: the deepest static call path of an m3 image (GCC's
+# -fcallgraph-info of the core and the image's objects, tests/firmware/stack.sh)
+# into $dir/stack.txt; prints its first line. The indirect calls of the frame:
+# the method table, the port's operations, hybrid's span callback, the Y scan's
+# row callback.
+stack_static() {
+	sdir=$FW_DIR/img/$1
+	ind="pl_render>$(echo "$2" | tr - _)_render pl_render>op_frame_begin pl_render>op_frame_end"
+	ind="$ind pl_line_end>op_line pl_line_end>op_sync pl_yscan_init>prim_rows"
+	[ "$2" = hybrid ] && ind="$ind ps_row_piece>hyb_span transparent_row.part.0>hyb_span"
+	ls "$BUILD"/cross-m3/obj/*.ci "$sdir"/obj/*.ci > /dev/null 2>&1 || { echo "stack_static=?"; return; }
+	sh tests/firmware/stack.sh fw_crt_start "$ind" "$BUILD"/cross-m3/obj/*.ci "$sdir"/obj/*.ci > "$sdir/stack.txt"
+	head -1 "$sdir/stack.txt"
 }
 
 # core_text MAP LIB: .text bytes the image took from the core library (map file)
@@ -276,6 +293,8 @@ fit_and_run() {
 }
 
 run_m3() { run_semi "$1" qemu-system-arm -M mps2-an385; }
+# now_s: seconds since the epoch (for the wall time of each image in the log)
+now_s() { date +%s; }
 run_m4() { run_semi "$1" qemu-system-arm -M mps2-an386; }
 run_rv32() { run_semi "$1" qemu-system-riscv32 -M virt -bios none; }
 
@@ -306,6 +325,22 @@ check_frames() {
 	return $res
 }
 
+# ram_parts TAG METHOD DATA BSS ARENA PEAK: where an m3 image's RAM goes. The
+# arena is static, sized at compile time by the peak a host render of this very
+# frame held (scene2c's NAME_ARENA_PEAK; the 32-bit target's own peak is in its
+# log), not by the pl_render_arena_bytes() bound; the image checks every frame's
+# return code, so a frame that needed more fails with PL_ERR_NOMEM instead of
+# overrunning. The stack: measured by painting, and the deepest static path.
+ram_parts() {
+	rdir=$FW_DIR/img/$1
+	hpeak=$(sed -n 's/^#define FW_ARENA_PEAK \([0-9]*\)u*$/\1/p' "$rdir/fw_scene.h")
+	bound=$(sed -n 's/^#define FW_ARENA_BYTES \([0-9]*\)u*$/\1/p' "$rdir/fw_scene.h")
+	tpeak=$(sed -n 's/.* arena_peak=\([0-9]*\).*/\1/p' "$rdir/run/fw.log" | sort -n | tail -1)
+	st=$(stack_static "$1" "$2")
+	echo "firmware: $1: ram=$(($3 + $4 + $6)) = data $3 + bss $4 (arena $5: the host's peak for this frame $hpeak, the target's $tpeak, pl_render_arena_bytes() bound $bound; other bss $(($4 - $5))) + stack $6 (painted; static call graph: ${st#stack_static=}, path in $rdir/stack.txt)"
+	echo "$1 ram $(($3 + $4 + $6)) $3 $4 $5 ${hpeak:-0} ${tpeak:-0} ${bound:-0} $6 ${st#stack_static=}" >> "$SUMMARY"
+}
+
 # ---- m3, m4, rv32: every method -------------------------------------------------
 # At 320x240; a method whose image does not fit the board there (a frame-buffer
 # method on the 4 MiB mps2) is proven at 160x120 instead, and one that fits at no
@@ -320,12 +355,17 @@ for method in $METHODS; do
 		rv32) sz=riscv64-unknown-elf; lib=$BUILD/cross-fwrv32/libpatchline.a ;; esac
 		v=BITEXACT
 		r=2
-		for size in ${W}x$H 160x120; do
-			iw=${size%x*} ih=${size#*x}
-			fit_and_run "$tag" $target "$method" $iw $ih $FMT 3 run_$target
+		t0=$(now_s)
+		# the mps2 boards: an arena too large for the 4 MiB SRAM goes to the
+		# 16 MiB PSRAM (FW_ARENA_PSRAM) before the frame is made smaller
+		case $target in m3|m4) fits="${W}x$H ${W}x$H:psram 160x120:psram" ;; *) fits="${W}x$H 160x120" ;; esac
+		for try in $fits; do
+			size=${try%:*} iw=${size%x*} ih=${size#*x}
+			case $try in *:psram) pdef=-DFW_ARENA_PSRAM ;; *) pdef= ;; esac
+			fit_and_run "$tag" $target "$method" $iw $ih $FMT 3 run_$target $pdef
 			r=$?
 			[ $r -eq 2 ] || break
-			echo "firmware: $tag: does not fit the board at $size ($(grep -o "overflowed by [0-9]* bytes" "$FW_DIR/img/$tag/build.log" | head -1))"
+			echo "firmware: $tag: does not fit the board at $size${pdef:+ with the arena in PSRAM} ($(grep -o "overflowed by [0-9]* bytes" "$FW_DIR/img/$tag/build.log" | head -1))"
 		done
 		dir=$FW_DIR/img/$tag
 		if [ $r -eq 2 ]; then
@@ -343,11 +383,14 @@ for method in $METHODS; do
 			ctext=$(core_text "$dir/fw.map" "$lib")
 			ram=$((data + bss + ${peak:-0}))
 			arena=$(sed -n 's/.* arena=\([0-9]*\).*/\1/p' "$dir/run/fw.log" | head -1)
-			echo "firmware: $tag: ${iw}x$ih flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}, stack_peak=${peak:-?})"
-			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext ${iw}x$ih" >> "$SUMMARY"
+			echo "firmware: $tag: ${iw}x$ih flash=$flash (text=$text, core text=$ctext) ram=$ram (data=$data bss=$bss of which arena=${arena:-?}${pdef:+ in PSRAM}, stack_peak=${peak:-?}) in $(( $(now_s) - t0 )) s"
+			echo "$tag size $flash $ram $data $bss ${peak:-0} $ctext ${iw}x$ih ${arena:-0}" >> "$SUMMARY"
 			modules "$dir/fw.map" > "$dir/modules.txt"
-			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 > "$dir/profile.txt" 2>/dev/null &&
+			sh tests/firmware/profile.sh "$dir/fw.elf" "$dir/run/prof.txt" 25 $sz-nm > "$dir/profile.txt" 2>/dev/null &&
 				[ $target = m3 ] && echo "firmware: $tag: profile (whole run, by function) in $dir/profile.txt: $(head -3 "$dir/profile.txt" | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $3, $2 }')"
+			if [ $target = m3 ] && [ "${iw}x$ih" = ${W}x$H ]; then
+				case $method in hybrid|watkins) ram_parts "$tag" "$method" "$data" "$bss" "${arena:-0}" "${peak:-0}" ;; esac
+			fi
 		fi
 		[ $v = BITEXACT ] || { ok=0; case $target in m3) verdict_m3=DIFFERS ;; m4) verdict_m4=DIFFERS ;; rv32) verdict_rv=DIFFERS ;; esac; }
 	done
@@ -414,7 +457,7 @@ done
 # method, else the first method (said so).
 fig=
 for m in hybrid $(awk '$4 == 1 { print $1 }' "$FW_DIR/methods.txt" 2>/dev/null) $METHODS; do
-	if grep -q "^m3-$m size .* ${W}x$H\$" "$SUMMARY"; then fig=$m; break; fi
+	if awk -v t="m3-$m" -v sz=${W}x$H '$1 == t && $2 == "size" && $9 == sz { f = 1 } END { exit !f }' "$SUMMARY"; then fig=$m; break; fi
 done
 # The budgets of issue 6 (M3 at 72 MHz, 1 instruction = 1 cycle), reported here,
 # not enforced: budget METHOD FLASH_MAX RAM_MAX FPS_MIN CORE_TEXT_MAX (- = none).

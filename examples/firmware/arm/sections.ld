@@ -44,3 +44,6 @@ SECTIONS
 		__stack_top = .;
 	} > RAM
 }
+/* a board with a second RAM (mps2.ld: PSRAM) defines these around its .psram */
+PROVIDE(__psram_start = 0);
+PROVIDE(__psram_end = 0);

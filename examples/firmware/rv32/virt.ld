@@ -46,3 +46,6 @@ SECTIONS
 		__stack_top = .;
 	} > RAM
 }
+/* one RAM: no second zeroed region (crt.c) */
+PROVIDE(__psram_start = 0);
+PROVIDE(__psram_end = 0);
