@@ -560,14 +560,24 @@ static void test_blend_teapot(void)
 	pl_stats st;
 	unsigned k;
 	static const unsigned orders[3] = { 1, 3, 5 };
+	double mean1 = 0;
 	memset(&o, 0, sizeof o);
 	o.algo = "blend";
 	for (k = 0; k < 3; k++) {
 		char label[32];
 		o.order = orders[k];
 		snprintf(label, sizeof label, "blend_o%u", orders[k]);
-		measure(&teapot, &o, label, &f, &st, NULL);
+		if (measure(&teapot, &o, label, &f, &st, NULL))
+			continue;
 		CHECK(f.agree_pct > 99);
+		/* one blend a span is coarse (spans up to 200 px, a silhouette at either
+		** end), but a blended normal never ends up behind the silhouette, where
+		** the shading would turn it round (errors near 180 degrees: docs/hybrid.md) */
+		CHECK_MSG(f.n_max < 90, "%s: max normal error %.1f deg", label, f.n_max);
+		if (k == 0)
+			mean1 = f.n_mean;
+		else
+			CHECK_MSG(f.n_mean <= mean1, "%s: mean %.3f deg above the linear blend's %.3f", label, f.n_mean, mean1);
 	}
 }
 

@@ -300,10 +300,20 @@ static int solve_end(psurf *ps, const ps_piece *pc, int64_t xc, int side, ps_pt 
 #ifdef PS_DEBUG
 	ps->dbg_ends++;
 #endif
+	/* the prediction was off by more than 2^-6 pixels: order-1 Newton until it is
+	** within that, then the order-3 evaluation and its one step as above */
+	if (ps_solve_bits(ps, pc, xc, 1, side, 10, 6, p))
+		return -1;
+	pl_fpatch_eval(&pc->fp, p->u, p->v, 3, &p->f);
+	p->order = 3;
+	u0 = p->u;
+	v0 = p->v;
+	if (ps_newton_once(ps, pc, p, 6) == 0) {
+		end_data(ps, pc, p, e, p->u - u0, p->v - v0);
+		return 0;
+	}
 	if (ps_solve(ps, pc, xc, 1, side, 10, p))
 		return -1;
-	/* the evaluation is of the point before the last (tiny) step: evaluate the
-	** converged point for the derivatives */
 	pl_fpatch_eval(&pc->fp, p->u, p->v, 3, &p->f);
 	p->order = 3;
 	end_data(ps, pc, p, e, 0, 0);
@@ -521,6 +531,25 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 	ev_p.order = 1;
 	ev_side = ps_sign_s(&ev_p.f);
 #endif
+	/* blend (one subspan a span): a long blend next to a silhouette can stray
+	** behind it (n . v of the other sign than the exact normals'), and the
+	** shading stage, which turns normals towards the viewer, would then flip it
+	** to the opposite direction (errors near 180 degrees). Such a normal is put
+	** back just in front of the silhouette plane (1/64 rad): the view direction
+	** is exact at the ends, linear between, and the facing is that of the end
+	** facing more clearly. */
+	int32_t va[3], vb[3];
+	int face = 0;
+	if (!((const hyb *)ps->mctx)->adaptive) {
+		pl_q16 yc = ps->y * PL_Q16_ONE + PL_Q16_ONE / 2;
+		pl_nvec3 d0 = pl_frame_view_dir(ps->fr, (pl_q16)a->x, yc), d1 = pl_frame_view_dir(ps->fr, (pl_q16)b->x, yc);
+		int64_t fa, fb;
+		va[0] = d0.x; va[1] = d0.y; va[2] = d0.z;
+		vb[0] = d1.x; vb[1] = d1.y; vb[2] = d1.z;
+		fa = (int64_t)a->n[0] * va[0] + (int64_t)a->n[1] * va[1] + (int64_t)a->n[2] * va[2];
+		fb = (int64_t)b->n[0] * vb[0] + (int64_t)b->n[1] * vb[1] + (int64_t)b->n[2] * vb[2];
+		face = ps_abs64(fa) > ps_abs64(fb) ? (fa > 0) - (fa < 0) : (fb > 0) - (fb < 0);
+	}
 	for (i = 0; i < L; i++) {
 		pl_q30 n[3];
 		int64_t s2, r;
@@ -548,6 +577,30 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 				n[0] = a->n[0];
 				n[1] = a->n[1];
 				n[2] = a->n[2];
+			}
+			if (face) {
+				int64_t vw[3], d, eps = PL_Q30_ONE / 64, fr = ((int64_t)i << 30) / L;
+				for (k = 0; k < 3; k++)
+					vw[k] = va[k] + pl_fsar((int64_t)(vb[k] - va[k]) * fr, 30);
+				d = pl_fsar(n[0] * vw[0] + n[1] * vw[1] + n[2] * vw[2], 30) * face;
+				if (d < 2 * eps) {
+					/* close: the exact view direction of this pixel */
+					pl_nvec3 e = pl_frame_view_dir(ps->fr, (x0 + step * i) * PL_Q16_ONE + PL_Q16_ONE / 2,
+					                               ps->y * PL_Q16_ONE + PL_Q16_ONE / 2);
+					vw[0] = e.x;
+					vw[1] = e.y;
+					vw[2] = e.z;
+					d = pl_fsar(n[0] * vw[0] + n[1] * vw[1] + n[2] * vw[2], 30) * face;
+				}
+				if (d < eps) {
+					for (k = 0; k < 3; k++)
+						m[k] = n[k] + pl_fsar((eps - d) * face * vw[k], 30);
+					if (pl_normalize64_q30(m[0], m[1], m[2], n)) {
+						n[0] = a->n[0];
+						n[1] = a->n[1];
+						n[2] = a->n[2];
+					}
+				}
 			}
 		}
 		{
@@ -695,6 +748,10 @@ static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, i
 }
 
 #define HSTACK 12
+#ifndef HYB_PIX_L
+#define HYB_PIX_L 4
+#endif
+
 
 static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 {
@@ -773,6 +830,27 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 				emit_exact(ps, pc, &cur, xc0);
 			else
 				emit_blend(ps, pc, &cur, top, xc0, L, step, h->order);
+			cur = *top;
+			sp_n--;
+			continue;
+		}
+		if (L <= HYB_PIX_L) {
+			/* a short subspan that fails: its pixels exactly, one by one (eq. 6.1
+			** with delta = one pixel costs less than the ends a split needs) */
+			ps_span part = *sp;
+			if (ltr) {
+				part.xl = cur.x;
+				part.xr = top->x;                  /* up to the pixel before top */
+			} else {
+				part.xl = top->x + 1;              /* from the pixel after top */
+				part.xr = cur.x + 1;
+			}
+			part.ul = ltr ? cur.u : top->u;
+			part.vl = ltr ? cur.v : top->v;
+			part.ur = ltr ? top->u : cur.u;
+			part.vr = ltr ? top->v : cur.v;
+			part.kl = part.kr = PS_END_EDGE;
+			ps_pixels(ps, pc, &part);
 			cur = *top;
 			sp_n--;
 			continue;

@@ -272,6 +272,11 @@ void ps_row_piece(psurf *ps, const ps_piece *pc);
 ** steps that cross it). Returns 0 when converged, -1 otherwise. */
 int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
              int iters, ps_pt *p);
+/* The same, converged when the residual before a step is below 2^-bits pixels
+** (the step is then taken: the result is within about 2^-2bits of the target;
+** ps_solve is bits = 14). */
+int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
+                  int iters, unsigned bits, ps_pt *p);
 
 /* One Newton step at the evaluated point p (p->f at (p->u, p->v), target
 ** image x p->x on the current row), taken only when the residual is already

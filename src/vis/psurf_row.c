@@ -299,6 +299,12 @@ static inline pl_q30 clamp01(int64_t v)
 int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
              int iters, ps_pt *p)
 {
+	return ps_solve_bits(ps, pc, x, order, side, iters, 14, p);
+}
+
+int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
+                  int iters, unsigned bits, ps_pt *p)
+{
 	int it, last = 0;
 	pl_q30 pu = p->u, pv = p->v;
 	p->order = order;
@@ -321,8 +327,8 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 		residuals(pc, &p->f, x, ps->yc, &r);
 		/* converged: within 2^-14 pixels (the evaluation is then that of the
 		** result, to the precision of the normal) */
-		ok = ps_small(pc, r.h, r.w, 14) && ps_small(pc, r.g, r.w, 14);
-		near = !ok && ps_small(pc, r.h, r.w, 10) && ps_small(pc, r.g, r.w, 10);
+		ok = ps_small(pc, r.h, r.w, bits) && ps_small(pc, r.g, r.w, bits);
+		near = !ok && bits > 10 && ps_small(pc, r.h, r.w, 10) && ps_small(pc, r.g, r.w, 10);
 		if (near && last)
 			return 0;        /* the evaluation's noise allows no better */
 #ifdef PS_DEBUG
