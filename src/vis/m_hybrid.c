@@ -825,6 +825,12 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 #ifdef PS_DEBUG
 		ps_dbg_row = ps->y;
 #endif
+		if (L > 1 && ps_hidden_px(ps, pc, ltr ? xc0 : xt + 1, ltr ? xt : xc0 + 1)) {
+			/* every pixel of the subspan is behind what the row already holds */
+			cur = *top;
+			sp_n--;
+			continue;
+		}
 		if (L <= 1 || accept(h, &cur, top, L, step, dfold, &err)) {
 			if (L <= 1)
 				emit_exact(ps, pc, &cur, xc0);

@@ -278,6 +278,10 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
 int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
                   int iters, unsigned bits, ps_pt *p);
 
+/* Whether every pixel x0 .. x1 - 1 of the current row is behind a fragment
+** already resolved (nearer than anything piece pc's control hull holds). */
+int ps_hidden_px(const psurf *ps, const ps_piece *pc, int32_t x0, int32_t x1);
+
 /* One Newton step at the evaluated point p (p->f at (p->u, p->v), target
 ** image x p->x on the current row), taken only when the residual is already
 ** below 2^-bits pixels. Returns 0 (stepped) or -1 (p unchanged). */

@@ -761,8 +761,13 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 ** (nearer than anything the piece's control hull holds). */
 static int hidden(const psurf *ps, const ps_piece *pc, const ps_span *sp)
 {
+	return ps_hidden_px(ps, pc, pl_px_ceil(sp->xl), pl_px_ceil(sp->xr));
+}
+
+int ps_hidden_px(const psurf *ps, const ps_piece *pc, int32_t x0, int32_t x1)
+{
 	const pl_fragline *fl = ps->aa_on ? &ps->afl : ps->fr->pipe.frags;
-	int32_t x0 = pl_px_ceil(sp->xl), x1 = pl_px_ceil(sp->xr), x;
+	int32_t x;
 	if (!fl)
 		return 0;
 	if (x0 < 0)
