@@ -203,7 +203,7 @@ VM_PLVM_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,tests/vm/plvm.c tests/vm/spimodel
 VM_BINS     := $(VM_DIR)/bin/plvm $(VM_DIR)/bin/vmhost \
                $(if $(wildcard tests/vm/plvm_usb.c),$(VM_DIR)/bin/plvm-usb) \
                $(if $(wildcard tests/vm/gudev.c),$(VM_DIR)/bin/gudev) \
-               $(if $(FBDEMO_OBJ),$(VM_DIR)/bin/fbdemo)
+               $(if $(FBDEMO_OBJ),$(VM_DIR)/bin/fbdemo) $(VM_DIR)/bin/plrender
 
 .PHONY: ports vm-test vm-bins
 all: $(PORTSLIB) $(if $(FBDEMO_OBJ),$(FBDEMO))
@@ -251,6 +251,12 @@ $(VM_DIR)/bin/gudev: $(BUILD)/obj/tests/vm/gudev.o
 $(VM_DIR)/bin/fbdemo: $(FBDEMO_OBJ) $(FBDEMO_PLR) $(PORTSLIB) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) -static $^ $(shell pkg-config --static --libs libpng 2>/dev/null || echo -lpng16 -lz) -lpthread -lm -o $@
+
+# plrender in the guest (--port against the real drivers): the host build's
+# objects, linked without sanitizers, dynamic like plvm-usb (libusb).
+$(VM_DIR)/bin/plrender: $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard examples/plrender/*.c))) $(PORTSLIB) $(FILELIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(filter %.o,$^) $(filter %.a,$^) $(HOST_LIBS) $(PORTS_LIBS) -o $@
 
 $(VM_DIR)/bin/vmhost: $(BUILD)/obj/tests/vm/vmhost.o $(VM_COMMON) $(FILELIB) $(LIB)
 	@mkdir -p $(dir $@)

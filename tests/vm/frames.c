@@ -105,3 +105,41 @@ int vm_frame_image(const char *spec, pl_format f, int32_t w, int32_t h,
 	(void)data_dir;
 	return vm_frame_send(spec, &port, w, h, msg, msglen);
 }
+
+unsigned char *vm_ppm_load(const char *path, int *w, int *h)
+{
+	FILE *f = fopen(path, "rb");
+	unsigned char *px;
+	int maxv;
+	if (!f)
+		return NULL;
+	if (fscanf(f, "P6 %d %d %d", w, h, &maxv) != 3 || maxv != 255 || *w <= 0 || *h <= 0 ||
+	    *w > 8192 || *h > 8192 || fgetc(f) == EOF) {
+		fclose(f);
+		return NULL;
+	}
+	px = malloc((size_t)*w * (size_t)*h * 3);
+	if (px && fread(px, 3, (size_t)*w * (size_t)*h, f) != (size_t)*w * (size_t)*h) {
+		free(px);
+		px = NULL;
+	}
+	fclose(f);
+	return px;
+}
+
+long vm_rows_differ(pl_format f, const uint8_t *img, size_t stride, int32_t first, int32_t step,
+                    int32_t n, const unsigned char *rgb, int32_t w)
+{
+	unsigned char *row = malloc((size_t)w * 3);
+	long bad = 0;
+	int32_t r;
+	if (!row)
+		return -1;
+	for (r = 0; r < n; r++) {
+		pl_pixel_unpack_line(f, w, img + (size_t)r * stride, row);
+		if (memcmp(row, rgb + (size_t)(first + r * step) * (size_t)w * 3, (size_t)w * 3) != 0)
+			bad++;
+	}
+	free(row);
+	return bad;
+}

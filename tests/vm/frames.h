@@ -30,4 +30,14 @@ int vm_frame_image(const char *spec, pl_format f, int32_t w, int32_t h,
 ** in the VM): set once before rendering, default "tests/data". */
 void vm_frames_data_dir(const char *dir);
 
+/* A P6 PPM of 8-bit channels (what plrender -o x.ppm writes): malloc'ed RGB
+** rows, or NULL. */
+unsigned char *vm_ppm_load(const char *path, int *w, int *h);
+
+/* How many of n rows of img (format f, w pixels, `stride` bytes apart) differ,
+** unpacked to 8-bit RGB, from rows first, first + step, ... of the RGB image
+** rgb (w pixels wide); -1 without memory. */
+long vm_rows_differ(pl_format f, const uint8_t *img, size_t stride, int32_t first, int32_t step,
+                    int32_t n, const unsigned char *rgb, int32_t w);
+
 #endif

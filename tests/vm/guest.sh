@@ -1,7 +1,8 @@
 # The test plan inside the VM (busybox sh), one phase per boot:
 #   main  vesafb 24 bpp (vga=0x315), then bochs-drm 32 bpp, vfb, V4L2 (vivid),
 #         USB (dummy_hcd + FunctionFS, the kernel's gud driver, the libusb host),
-#         GPIO (gpio-mockup) and the SPI panel model
+#         GPIO (gpio-mockup) and the SPI panel model (through a transport seam,
+#         then through spidev on spi-plvm), plrender --port for every port
 #   fb16  vesafb 16 bpp (vga=0x317)
 # Each plvm run ends with "RESULT port PASS|FAIL" to the host; a run that dies
 # without one is reported here.
@@ -39,6 +40,12 @@ fb_named() {
 	return 1
 }
 
+fb_wait() {   # fb_wait NAME-PATTERN [tenths]: prints the device once it is there
+	n=${2:-50}
+	while ! fb_named "$1" >/dev/null && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
+	fb_named "$1"
+}
+
 run() {   # run PORT CMD ARGS...: a plvm run; a crash counts as a failure
 	plvm "$@"
 	rc=$?
@@ -56,11 +63,13 @@ main)
 
 	t "bochs-drm"
 	load bochs || plvm say "RESULT fbdev FAIL insmod bochs"
-	wait_for /sys/class/graphics/fb0
+	# bochs replaces vesafb's fb0: wait for bochs' own (bounded, generous).
+	fb_wait bochs 300 >/dev/null
 	unbind_fbcon
 	fb=$(fb_named bochs) || fb=/dev/fb0
 	run fbdev fbdev-screen bochs32 $fb xrgb8888
 	run fbdev fbdemo bochs32 $fb
+	run fbdev plrender-fbdev bochs32 $fb
 
 	t "vfb"
 	load vfb vfb_enable=1 videomemorysize=8388608 || plvm say "RESULT fbdev FAIL insmod vfb"
@@ -89,11 +98,11 @@ main)
 	ln -s $G/functions/ffs.gud $G/configs/c.1/
 	mkdir -p /dev/ffs-gud && mount -t functionfs gud /dev/ffs-gud
 	gudev /dev/ffs-gud /tmp/gudev.sock $G 320 240 2>/tmp/gudev.log &
-	wait_for /tmp/gudev.sock 150
+	wait_for /tmp/gudev.sock 300
 	# The kernel's gud driver first (it binds as the device enumerates) ...
 	load gud || plvm say "RESULT usb FAIL insmod gud"
 	ls /sys/class/udc > $G/UDC
-	n=150; while ! fb=$(fb_named gud) && [ $n -gt 0 ]; do sleep 0.1; n=$((n - 1)); done
+	fb=$(fb_wait gud 300)
 	if [ -n "$fb" ]; then run usb gud-kernel $fb /tmp/gudev.sock
 	else plvm say "RESULT usb FAIL the kernel's gud driver made no frame buffer"; dmesg | tail -20; fi
 	# ... then the project's libusb host on the same device (it detaches the kernel driver).
@@ -103,6 +112,7 @@ main)
 	rmmod gud
 	plvm-usb usb gud-host2 /tmp/gudev.sock
 	[ $? -gt 1 ] && plvm say "RESULT usb FAIL plvm-usb crashed"
+	run usb plrender-gud /tmp/gudev.sock
 	cat /tmp/gudev.log
 
 	t "gpio (gpio-mockup) and spi (controller model on real lines)"
@@ -110,12 +120,21 @@ main)
 	chip=$(ls /sys/kernel/debug/gpio-mockup/ 2>/dev/null | head -1)
 	run gpio gpio ${chip:-gpiochip0}
 	run spi spi ${chip:-gpiochip0}
+	# spidev on spi-plvm (an SPI controller that records each transfer with the
+	# D/C line's level: gpio-mockup's line 0, by its global number).
+	base=$(sed -n "s/^ *${chip:-gpiochip0}: GPIOs \([0-9]*\)-.*/\1/p" /sys/kernel/debug/gpio | head -1)
+	load spi_plvm dc_gpio=${base:--1} || plvm say "RESULT spi FAIL insmod spi-plvm"
+	echo spidev > /sys/bus/spi/devices/spi0.0/driver_override
+	echo spi0.0 > /sys/bus/spi/drivers/spidev/bind
+	if wait_for /dev/spidev0.0 100; then run spi plrender-spi ${chip:-gpiochip0} /dev/spidev0.0
+	else plvm say "RESULT spi FAIL spidev did not bind to spi-plvm"; ls /sys/bus/spi/devices; fi
 	;;
 fb16)
 	unbind_fbcon
 	t "vesafb 16 bpp"
 	run fbdev fbdev-screen vesa16 /dev/fb0 rgb565
 	run fbdev fbdemo vesa16 /dev/fb0
+	run fbdev plrender-fbdev vesa16 /dev/fb0
 	;;
 *)
 	plvm say "LOG unknown phase '$phase'"

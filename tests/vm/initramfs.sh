@@ -52,7 +52,7 @@ for ko in "$VM"/mod/*/*.ko; do
 	done
 	echo
 done >> "$DEP"
-awk -v K="$K" -v R="$R/plvm/mods" -v TOPS="vfb vivid bochs configfs dummy_hcd libcomposite usb_f_fs gud gpio_mockup" '
+awk -v K="$K" -v R="$R/plvm/mods" -v TOPS="vfb vivid bochs configfs dummy_hcd libcomposite usb_f_fs gud gpio_mockup spi_plvm" '
 function nm(p,   n) { n = p; sub(/.*\//, "", n); sub(/\.ko$/, "", n); gsub(/-/, "_", n); return n }
 function visit(n,   i, k, d) {
 	if (seen[n]) return

@@ -20,6 +20,9 @@ static const struct { const char *name; int (*fn)(int, char **); } cmds[] = {
 	{ "gpio", plvm_gpio },
 	{ "spi", plvm_spi },
 	{ "fbdemo", plvm_fbdemo },
+	{ "plrender-fbdev", plvm_plrender_fbdev },
+	{ "plrender-gud", plvm_plrender_gud },
+	{ "plrender-spi", plvm_plrender_spi },
 };
 
 int main(int argc, char **argv)

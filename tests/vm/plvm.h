@@ -10,5 +10,8 @@ int plvm_gud_kernel(int argc, char **argv);
 int plvm_gpio(int argc, char **argv);
 int plvm_spi(int argc, char **argv);
 int plvm_fbdemo(int argc, char **argv);
+int plvm_plrender_fbdev(int argc, char **argv);
+int plvm_plrender_gud(int argc, char **argv);
+int plvm_plrender_spi(int argc, char **argv);
 
 #endif

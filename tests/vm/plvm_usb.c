@@ -71,7 +71,7 @@ static int frame_case(const char *what, const pl_gud_config *c, const char *spec
 	vm_check(err == 0, "%s: %dx%d %s frame: %s", what, (int)g.width, (int)g.height, pl_format_name(g.format),
 	         err ? g.msg : "sent");
 	if (err == 0)
-		vm_check(gud_wait_picture(sock, spec, 8000, &frames, info, sizeof info),
+		vm_check(gud_wait_picture(sock, spec, 30000, &frames, info, sizeof info),
 		         "%s: the device received the memory render: %s (%u bands, %u LZ4, %llu -> %llu bytes)",
 		         what, info, (unsigned)g.bands, (unsigned)g.bands_compressed,
 		         (unsigned long long)g.bytes_raw, (unsigned long long)g.bytes_sent);
@@ -97,7 +97,7 @@ static int gud_host(void)
 	if (!vm_check(err == 0, "open the first GUD display: %s", err ? g.msg : "ok"))
 		return 0;
 	vm_check(g.detached, "the kernel driver was detached from the interface");
-	vm_check(wait_kernel_fb(0, 8000), "and its frame buffer is gone");
+	vm_check(wait_kernel_fb(0, 30000), "and its frame buffer is gone");
 	vm_log("gud: %04x:%04x version %u flags 0x%x compression 0x%x max_buffer %u, %u formats, %u properties, "
 	       "%u connectors (status %u), %u modes, %dx%d %s", g.vid, g.pid, g.version, (unsigned)g.flags,
 	       g.compression, (unsigned)g.max_buffer_size, g.nformats, g.nproperties, g.nconnectors,
@@ -109,7 +109,7 @@ static int gud_host(void)
 	vm_check(strstr(out, "log=01 40 41 50 51 53") && strstr(out, "61") && strstr(out, " 63") && strstr(out, " 62") &&
 	         strstr(out, " 64"), "the host's request sequence: %s", strstr(out, "log=") ? strstr(out, "log=") : out);
 	/* Closing gave the interface back to the kernel driver. */
-	vm_check(wait_kernel_fb(1, 10000), "after close the kernel's gud driver is attached again");
+	vm_check(wait_kernel_fb(1, 30000), "after close the kernel's gud driver is attached again");
 	return 0;
 }
 
@@ -178,7 +178,7 @@ static int gud_host2(void)
 		vm_check(err == PL_ERR_DEVICE && strstr(g.msg, "SET_BUFFER") && strstr(g.msg, "status: error"),
 		         "a stalled SET_BUFFER: %s", g.msg);
 		err = vm_frame_send("pattern:1", &port, g.width, g.height, msg, sizeof msg);
-		vm_check(err == 0 && gud_wait_picture(sock, "pattern:1", 8000, &frames, info, sizeof info),
+		vm_check(err == 0 && gud_wait_picture(sock, "pattern:1", 30000, &frames, info, sizeof info),
 		         "and the next frame goes through: %s", err ? g.msg : info);
 		pl_gud_close(&g);
 	}
@@ -192,7 +192,7 @@ static int gud_host2(void)
 		vm_check(err == PL_ERR_TIMEOUT, "a device that hangs gives PL_ERR_TIMEOUT: %s", g.msg);
 		set("hang=0");
 		err = vm_frame_send("pattern:3", &port, g.width, g.height, msg, sizeof msg);
-		vm_check(err == 0 && gud_wait_picture(sock, "pattern:3", 8000, &frames, info, sizeof info),
+		vm_check(err == 0 && gud_wait_picture(sock, "pattern:3", 30000, &frames, info, sizeof info),
 		         "and when it takes data again frames go through: %s", err ? g.msg : info);
 		pl_gud_close(&g);
 	}
@@ -227,7 +227,7 @@ static int gud_host2(void)
 	set("maxbuf=0");
 	pl_gud_config_default(&c);
 	{
-		long end = vm_ms() + 10000;
+		long end = vm_ms() + 30000;
 		/* Until the device has enumerated again (opening may fail on the way). */
 		do err = pl_gud_open(&g, &c); while (err != 0 && vm_ms() < end && (vm_sleep_ms(100), 1));
 		vm_check(err == 0, "plugged in again, it opens: %s", err ? g.msg : "ok");

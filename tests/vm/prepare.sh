@@ -4,7 +4,8 @@
 #   - Debian's kernel package (apt-get download + dpkg -x, never installed), depmod
 #   - out-of-tree modules built at test time from Debian's linux-source-6.1 against
 #     linux-headers + linux-kbuild: gud (unchanged) and gpio-mockup (irq_sim built
-#     in, irq_to_desc replaced, see tests/vm/README.md)
+#     in, irq_to_desc replaced, see tests/vm/README.md), and spi-plvm from
+#     tests/vm/spi-plvm.c (an SPI controller that records transfers)
 # Kernel sources are fetched here and never committed.
 #
 # usage: tests/vm/prepare.sh VMDIR      (VMDIR is build/vm under make)
@@ -133,5 +134,17 @@ if [ ! -e "$M/gpio-mockup/.done-$KVER" ]; then
 		> "$M/gpio-mockup/Kbuild"
 	kbuild "$M/gpio-mockup"
 	touch "$M/gpio-mockup/.done-$KVER"
+fi
+# spi-plvm: the VM's SPI controller (our own source, tests/vm/spi-plvm.c), rebuilt
+# when the source changes.
+HERE=$(cd "$(dirname "$0")" && pwd)
+SUM=$(cksum < "$HERE/spi-plvm.c" | cut -d' ' -f1)
+if [ ! -e "$M/spi-plvm/.done-$KVER-$SUM" ]; then
+	say "building spi-plvm.ko"
+	rm -rf "$M/spi-plvm"; mkdir -p "$M/spi-plvm"
+	cp "$HERE/spi-plvm.c" "$M/spi-plvm/"
+	printf 'obj-m := spi-plvm.o\n' > "$M/spi-plvm/Kbuild"
+	kbuild "$M/spi-plvm"
+	touch "$M/spi-plvm/.done-$KVER-$SUM"
 fi
 say "kernel $KREL ($KVER) ready"

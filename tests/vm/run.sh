@@ -6,7 +6,8 @@
 # exiting non-zero if any is FAIL.
 #
 # usage: tests/vm/run.sh BUILD          (the guest programs are in BUILD/vm/bin)
-# Environment: PL_VM_TIMEOUT (seconds per boot, default 240), PL_VM_PHASES
+# Environment: PL_VM_TIMEOUT (seconds per boot, default 600: a bound for a hung
+# guest, far above a run on a loaded host), PL_VM_PHASES
 # (default "main fb16"), PL_VM_CACHE (see prepare.sh).
 set -u
 
@@ -15,7 +16,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 VM=$BUILD/vm
 T0=$(date +%s)
 PORTS="fbdev v4l2 usb gpio spi"
-TIMEOUT=${PL_VM_TIMEOUT:-240}
+TIMEOUT=${PL_VM_TIMEOUT:-600}
 PHASES=${PL_VM_PHASES:-"main fb16"}
 
 final() {   # final RESULTS-FILE

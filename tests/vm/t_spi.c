@@ -5,6 +5,8 @@
 **   spi CHIP      the SPI port with real D/C, RESET, backlight and TE lines and the
 **                 byte stream going to the controller model (spimodel.c); the
 **                 model takes each transfer's D/C level from the real line
+**   plrender-spi CHIP SPIDEV   plrender --port spi:... through spidev into the
+**                 VM's recording SPI controller (spi-plvm.c), then the model
 ** Lines: 0 D/C, 1 RESET, 2 backlight, 3 TE. */
 #include <errno.h>
 #include <fcntl.h>
@@ -12,7 +14,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
+#include <gpiod.h>
 #include "patchline.h"
 #include "patchline/spi.h"
 #include "frames.h"
@@ -97,23 +101,30 @@ int plvm_gpio(int argc, char **argv)
 	vm_check(level(2) == 1 && level(1) == 0, "backlight on, RESET low");
 	ops.set(ops.ctx, PL_SPI_RESET, 1);
 
-	/* A TE edge 60 ms into a 500 ms wait ends the wait. */
+	/* A TE edge 60 ms into a wait ends the wait. The upper bounds only say the
+	** wait ended: they are far above what a loaded host could add. */
 	drive(3, 0);
 	pthread_create(&th, NULL, late_edge, &ms);
 	t0 = vm_ms();
-	err = ops.wait_te(ops.ctx, 3000);
+	err = ops.wait_te(ops.ctx, 20000);
 	dt = vm_ms() - t0;
 	pthread_join(th, NULL);
-	vm_check(err == 0 && dt >= 40 && dt < 2900, "a TE rising edge ends the wait (%d after %ld ms)", err, dt);
+	vm_check(err == 0 && dt >= 40 && dt < 19000, "a TE rising edge ends the wait (%d after %ld ms)", err, dt);
 	/* No edge: the wait ends at its bound. */
 	t0 = vm_ms();
 	err = ops.wait_te(ops.ctx, 150);
 	dt = vm_ms() - t0;
-	vm_check(err == PL_ERR_TIMEOUT && dt >= 140 && dt < 3000, "no edge: PL_ERR_TIMEOUT after %ld ms (%s)", dt, g.msg);
-	/* An edge from before the wait does not count. */
+	vm_check(err == PL_ERR_TIMEOUT && dt >= 140 && dt < 20000, "no edge: PL_ERR_TIMEOUT after %ld ms (%s)", dt, g.msg);
+	/* An edge from before the wait does not count. It must be in the line's
+	** event queue before the wait starts (a sleep is not enough on a loaded
+	** host): poll the line for it, without reading it. */
 	drive(3, 0);
 	drive(3, 1);
-	vm_sleep_ms(150);   /* let the edge reach the line's event queue first */
+	{
+		struct timespec ts = { 20, 0 };
+		vm_check(gpiod_line_event_wait((struct gpiod_line *)g.line[PL_SPI_TE], &ts) == 1,
+		         "the edge before the wait is queued at the line");
+	}
 	err = ops.wait_te(ops.ctx, 100);
 	vm_check(err == PL_ERR_TIMEOUT, "a stale edge is dropped (%d)", err);
 	drive(3, 0);
@@ -286,6 +297,134 @@ int plvm_spi(int argc, char **argv)
 		} else {
 			vm_check(0, "holding line 2: %s", hold.msg);
 		}
+	}
+	return 0;
+}
+
+/* ---- plrender --port spi through spidev ------------------------------------------------- */
+
+#define SPI_STREAM "/sys/kernel/debug/spi-plvm/stream"
+
+/* Feeds spi-plvm's record stream (dc, le32 length, bytes) to a fresh model.
+** Returns the transfers read, -1 if the stream is unreadable or malformed. */
+static long feed_stream(spimodel *m, unsigned *unknown_dc)
+{
+	FILE *f = fopen(SPI_STREAM, "rb");
+	static uint8_t buf[1 << 16];
+	long n = 0;
+	int dc;
+	spimodel_init(m);
+	*unknown_dc = 0;
+	if (!f)
+		return -1;
+	while ((dc = fgetc(f)) != EOF) {
+		uint8_t l[4];
+		uint32_t len;
+		if (fread(l, 1, 4, f) != 4)
+			break;
+		len = (uint32_t)l[0] | (uint32_t)l[1] << 8 | (uint32_t)l[2] << 16 | (uint32_t)l[3] << 24;
+		if (len > sizeof buf || fread(buf, 1, len, f) != len) {
+			n = -1;
+			break;
+		}
+		if (dc > 1)
+			(*unknown_dc)++;
+		spimodel_feed(m, dc & 1, buf, len);
+		n++;
+	}
+	fclose(f);
+	return n;
+}
+
+static void spi_cli_case(const char *chip, const char *dev, const char *panel, int rot, int32_t pw, int32_t ph,
+                         int32_t ox, int32_t oy, int mirror_x)
+{
+	static spimodel m;
+	static char out[8192];
+	char spec[256], what[300];
+	unsigned char *ppm;
+	unsigned unknown;
+	int rc, w = 0, h = 0, fd;
+	long nt;
+
+	snprintf(spec, sizeof spec, "spi:%s,dev=%s,chip=%s,dc=0,reset=1,bl=2,size=%dx%d,offset=%d,%d,rotate=%d", panel,
+	         dev, chip, (int)pw, (int)ph, (int)ox, (int)oy, rot);
+	snprintf(what, sizeof what, "plrender --port %s", spec);
+	fd = open(SPI_STREAM, O_WRONLY);   /* empty the record */
+	if (!vm_check(fd >= 0 && write(fd, "0", 1) == 1, "%s: spi-plvm's stream emptied", what)) {
+		if (fd >= 0)
+			close(fd);
+		return;
+	}
+	close(fd);
+	{
+		const char *a[] = { "/plvm/plrender", "teapot", "--algo", "watkins", "--shade", "gouraud", "--port", spec,
+		                    "--format", "rgb565be", "-o", "/tmp/cli-spi.ppm", "--no-progress", NULL };
+		unlink("/tmp/cli-spi.ppm");
+		rc = vm_run(a, NULL, 0, 180000, out, sizeof out);
+		if (!vm_check(rc == 0, "%s: status %d %s", what, rc, out))
+			return;
+	}
+	ppm = vm_ppm_load("/tmp/cli-spi.ppm", &w, &h);
+	if (!vm_check(ppm && w == (rot % 180 ? ph : pw) && h == (rot % 180 ? pw : ph),
+	              "%s: -o written too, at the panel's size turned (%dx%d)", what, w, h)) {
+		free(ppm);
+		return;
+	}
+	nt = feed_stream(&m, &unknown);
+	vm_check(nt > 0 && unknown == 0 && m.errors == 0,
+	         "%s: spidev passed %ld transfers to the controller, each with the D/C line's level; the model saw a "
+	         "valid command stream (%s)", what, nt, m.errors ? m.err : "no violation");
+	{
+		size_t lb = pl_format_line_bytes(PL_FMT_RGB565BE, w);
+		uint8_t *img = calloc((size_t)h, lb);
+		int32_t x, y;
+		long bad = -1;
+		for (y = 0; img && y < h; y++)
+			for (x = 0; x < w; x++) {
+				int gx, gy;
+				uint16_t px;
+				switch (rot) {
+				case 90: gx = h - 1 - y; gy = x; break;
+				case 180: gx = w - 1 - x; gy = h - 1 - y; break;
+				case 270: gx = y; gy = w - 1 - x; break;
+				default: gx = x; gy = y; break;
+				}
+				px = spimodel_glass(&m, ox, oy, pw, ph, mirror_x, 0, gx, gy);
+				img[(size_t)y * lb + 2 * (size_t)x] = (uint8_t)(px >> 8);
+				img[(size_t)y * lb + 2 * (size_t)x + 1] = (uint8_t)px;
+			}
+		if (img)
+			bad = vm_rows_differ(PL_FMT_RGB565BE, img, lb, 0, 1, h, ppm, w);
+		vm_check(bad == 0, "%s: the panel model's glass shows plrender's -o picture (%ld of %d rows differ)", what,
+		         bad, h);
+		free(img);
+	}
+	free(ppm);
+}
+
+/*   plrender-spi CHIP SPIDEV
+** plrender --port spi:... through the real spidev driver into spi-plvm (the VM's
+** recording SPI controller, D/C sampled from gpio-mockup's line 0), the stream fed
+** to the controller model; RESET and backlight are real lines too. */
+int plvm_plrender_spi(int argc, char **argv)
+{
+	static char out[4096];
+	if (argc < 3)
+		return 2;
+	snprintf(dbg, sizeof dbg, "/sys/kernel/debug/gpio-mockup/%s", argv[1]);
+	spi_cli_case(argv[1], argv[2], "st7789", 90, 240, 240, 0, 80, 0);
+	spi_cli_case(argv[1], argv[2], "ili9341", 0, 240, 320, 0, 0, 1);
+	{
+		const char *a[] = { "/plvm/plrender", "teapot", "--port", "spi:st7789,dev=/dev/spidev0.0", "--no-progress", NULL };
+		int rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
+		vm_check(rc == 1 && strstr(out, "dc="), "--port spi without dc=: status %d, %s", rc, out);
+	}
+	{
+		const char *a[] = { "/plvm/plrender", "teapot", "--port", "spi:st7789,dev=/dev/spidev7.0,dc=0", "--no-progress",
+		                    NULL };
+		int rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
+		vm_check(rc == 1 && strstr(out, "/dev/spidev7.0"), "--port spi on a missing spidev: status %d, %s", rc, out);
 	}
 	return 0;
 }

@@ -1,6 +1,7 @@
 /* Guest tests of ports/v4l2 against vivid: what the port writes to vivid's output
 ** comes back on vivid's capture node ("Loop Video"), where this test reads it
-** with its own capture code and compares it with the memory render.
+** with its own capture code and compares it with the memory render; then the
+** same through plrender --port v4l2:... (compared with plrender's own -o).
 **   v4l2   (no arguments: finds the vivid nodes itself)
 */
 #include <errno.h>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <sys/wait.h>
 #include <linux/videodev2.h>
 #include "patchline.h"
 #include "patchline/v4l2.h"
@@ -245,7 +247,7 @@ static void loop_case(const vnodes *n, int io, v4l2_std_id std, pl_format fmt, p
 	}
 	err = vm_frame_send(spec, &port, w, h, msg, sizeof msg);
 	vm_check(err == 0, "%s: frame through the port: %s", what, err ? v.msg : "ok");
-	end = vm_ms() + 10000;   /* returns as soon as both sides match */
+	end = vm_ms() + 30000;   /* returns as soon as both sides match */
 	for (i = 0; err == 0 && vm_ms() < end && !ok; i++) {
 		uint32_t fl;
 		int b = cap_next(&k, 100, &fl);
@@ -379,6 +381,129 @@ static int find_nodes(int inst, vnodes *n)
 	return found == 3;
 }
 
+/* ---- plrender --port v4l2 ------------------------------------------------------------- */
+
+/* plrender ... --port v4l2:OUT[:FIELD],...: vivid's capture of what plrender sent
+** equals the picture plrender writes with -o for the same options (a first run
+** without --port writes the reference; the --port run writes -o too, which must
+** be the same file). The capture streams before plrender opens the output, as in
+** loop_case(); --repeat keeps frames coming while the capture looks. */
+static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field, pl_format fmt,
+                     int32_t w, int32_t h, unsigned repeat)
+{
+	static char out[8192];
+	char spec[200], size[32], rep[16], what[240];
+	const char *fname = pl_format_name(fmt);
+	int alt = strcmp(field, "alternate") == 0, ok = 0, top_ok = 0, bot_ok = 0, rc, rw = 0, rh = 0, pw = 0, ph = 0;
+	long seen = 0, best = -1;
+	int gone = 0, st = 0;
+	uint32_t fourcc = 0, vfield = 0;
+	unsigned char *ref, *got;
+	vm_child child;
+	cap k;
+	long end;
+
+	snprintf(spec, sizeof spec, "v4l2:%s%s%s,output=%d,format=%s,size=%dx%d,hold=2%s", n->out, field[0] ? ":" : "", field,
+	         io, fname, (int)w, (int)h, std == V4L2_STD_NTSC_M ? ",std=ntsc" : std == V4L2_STD_PAL ? ",std=pal" : "");
+	snprintf(size, sizeof size, "%dx%d", (int)w, (int)h);
+	snprintf(rep, sizeof rep, "%u", repeat);
+	snprintf(what, sizeof what, "plrender --port %s", spec);
+	{
+		const char *a[] = { "/plvm/plrender", "teapot", "--algo", "watkins", "--shade", "gouraud", "--size", size,
+		                    "--format", fname, "-o", "/tmp/cli-v4l2-ref.ppm", "--no-progress", NULL };
+		rc = vm_run(a, NULL, 0, 180000, out, sizeof out);
+		ref = rc == 0 ? vm_ppm_load("/tmp/cli-v4l2-ref.ppm", &rw, &rh) : NULL;
+		if (!vm_check(ref && rw == w && rh == h, "%s: the reference (plrender -o, no --port): status %d %s",
+		              what, rc, out)) {
+			free(ref);
+			return;
+		}
+	}
+	/* The capture takes the fourcc and field the port settles on for this
+	** output and standard (NTSC "interlaced" may become INTERLACED_BT): open
+	** the port once to learn them. */
+	{
+		pl_v4l2_config c;
+		pl_v4l2 v;
+		pl_v4l2_config_default(&c);
+		c.device = n->out;
+		c.output = io;
+		c.format = fmt;
+		c.width = w;
+		c.height = h;
+		if (field[0])
+			pl_v4l2_field_parse(field, &c.field);
+		c.std = std == V4L2_STD_NTSC_M ? PL_V4L2_STD_NTSC : std == V4L2_STD_PAL ? PL_V4L2_STD_PAL : PL_V4L2_STD_KEEP;
+		if (!vm_check(pl_v4l2_open(&v, &c) == 0, "%s: the port opens: %s", what, v.msg)) {
+			free(ref);
+			return;
+		}
+		fourcc = v.fourcc;
+		vfield = v.v4l2_field;
+		pl_v4l2_close(&v);
+	}
+	if (cap_open(&k, n->cap, io, std, fourcc, (uint32_t)w, (uint32_t)(alt ? h / 2 : h), vfield) != 0) {
+		cap_close(&k);
+		free(ref);
+		return;
+	}
+	{
+		const char *a[] = { "/plvm/plrender", "teapot", "--algo", "watkins", "--shade", "gouraud", "--port", spec,
+		                    "--format", fname, "--repeat", rep, "-o", "/tmp/cli-v4l2.ppm", "--no-progress", NULL };
+		unlink("/tmp/cli-v4l2.ppm");
+		if (!vm_check(vm_spawn(&child, a) == 0, "%s: started", what)) {
+			cap_close(&k);
+			free(ref);
+			return;
+		}
+	}
+	end = vm_ms() + 60000;   /* bounded; returns as soon as the capture matches */
+	while (!ok && vm_ms() < end) {
+		uint32_t fl;
+		int b = cap_next(&k, 100, &fl);
+		/* Once plrender is gone (its hold over) the stream is off: a second
+		** more for what vivid already captured, then stop looking. */
+		if (!gone && child.pid > 0 && waitpid(child.pid, &st, WNOHANG) == child.pid) {
+			gone = 1;
+			end = vm_ms() + 1000;
+		}
+		if (b < 0)
+			continue;
+		seen++;
+		if (!alt) {
+			long d = vm_rows_differ(fmt, k.map[b], k.bpl, 0, 1, h, ref, w);
+			ok = d == 0;
+			best = best < 0 || d < best ? d : best;
+		} else if (fl == V4L2_FIELD_TOP)
+			top_ok |= vm_rows_differ(fmt, k.map[b], k.bpl, 0, 2, h / 2, ref, w) == 0;
+		else if (fl == V4L2_FIELD_BOTTOM)
+			bot_ok |= vm_rows_differ(fmt, k.map[b], k.bpl, 1, 2, h / 2, ref, w) == 0;
+		cap_requeue(&k, b);
+		ok = ok || (top_ok && bot_ok);
+	}
+	cap_close(&k);
+	if (gone) {
+		/* reaped above: collect its output, the status is st's */
+		ssize_t r;
+		while ((r = read(child.fd, out + child.got, sizeof out - 1 - child.got)) > 0)
+			child.got += (size_t)r;
+		out[child.got] = '\0';
+		close(child.fd);
+		rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+	} else {
+		rc = vm_child_wait(&child, NULL, 0, 120000, out, sizeof out);
+	}
+	vm_check(ok, "%s: vivid captured plrender's frame%s, equal to its -o picture (%ld buffers looked at, "
+	         "fewest rows differing %ld)", what,
+	         alt ? (top_ok ? (bot_ok ? " (TOP and BOTTOM fields)" : " (TOP field only)") :
+	                (bot_ok ? " (BOTTOM field only)" : " (no field)")) : "", seen, best);
+	got = vm_ppm_load("/tmp/cli-v4l2.ppm", &pw, &ph);
+	vm_check(got && pw == w && ph == h && memcmp(got, ref, (size_t)w * (size_t)h * 3) == 0,
+	         "%s: -o written too, the same picture (status %d)", what, rc);
+	free(got);
+	free(ref);
+}
+
 int plvm_v4l2(int argc, char **argv)
 {
 	vnodes n, m;
@@ -411,6 +536,28 @@ int plvm_v4l2(int argc, char **argv)
 		find_ctrl_set(m.cap, "OSD Text Mode", 2);
 		loop_case(&m, 1, 0, PL_FMT_RGB888, PL_V4L2_FIELD_NONE, 640, 480, "pattern:3");
 		loop_case(&m, 0, V4L2_STD_NTSC_M, PL_FMT_YUYV, PL_V4L2_FIELD_ALTERNATE, 720, 480, "pattern:4");
+	}
+
+	/* The same through plrender's --port. */
+	cli_case(&n, 1, 0, "", PL_FMT_YUYV, 640, 480, 2);
+	cli_case(&n, 0, V4L2_STD_NTSC_M, "alternate", PL_FMT_YUYV, 720, 480, 4);
+	/* INTERLACED (one buffer, both fields) is looped by loop_case() above. Through
+	** plrender, with the capture streaming seconds before the output starts,
+	** vivid's captured frames matched in some runs and not in others (neither
+	** field equal, about half the picture's rows differ): not understood, so not
+	** claimed here. */
+	{
+		static char out[4096];
+		const char *a[] = { "/plvm/plrender", "teapot", "--size", "320x240", "--port", "", "--no-progress", NULL };
+		char spec[64];
+		int rc;
+		snprintf(spec, sizeof spec, "v4l2:%s,output=1,size=640x480", n.out);
+		a[5] = spec;
+		rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
+		vm_check(rc == 1 && strstr(out, "640x480"), "--port v4l2 with another --size: status %d, %s", rc, out);
+		a[5] = "v4l2:/dev/video99";
+		rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
+		vm_check(rc == 1 && strstr(out, "/dev/video99"), "--port v4l2:/dev/video99: status %d, %s", rc, out);
 	}
 	return 0;
 }

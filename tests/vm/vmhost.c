@@ -149,28 +149,6 @@ static void say(const char *fmt, ...)
 		fprintf(stderr, "vmhost: write to guest failed\n");
 }
 
-/* A P6 PPM of 8-bit channels. */
-static unsigned char *load_ppm(const char *path, int *w, int *h)
-{
-	FILE *f = fopen(path, "rb");
-	unsigned char *px;
-	int maxv;
-	if (!f)
-		return NULL;
-	if (fscanf(f, "P6 %d %d %d", w, h, &maxv) != 3 || maxv != 255 || *w <= 0 || *h <= 0 ||
-	    fgetc(f) == EOF) {
-		fclose(f);
-		return NULL;
-	}
-	px = malloc((size_t)*w * (size_t)*h * 3);
-	if (px && fread(px, 3, (size_t)*w * (size_t)*h, f) != (size_t)*w * (size_t)*h) {
-		free(px);
-		px = NULL;
-	}
-	fclose(f);
-	return px;
-}
-
 static void save_ppm(const char *path, const unsigned char *rgb, int w, int h)
 {
 	FILE *f = fopen(path, "wb");
@@ -226,7 +204,7 @@ static int plrender_ref(const char *spec, const char *fmtname, int w, int h, uns
 		printf("vmhost: %s: plrender failed (status %d)\n", name, st);
 		return -1;
 	}
-	rgb = load_ppm(out, &pw, &ph);
+	rgb = vm_ppm_load(out, &pw, &ph);
 	if (!rgb || pw != w || ph != h) {
 		free(rgb);
 		return -1;
@@ -287,7 +265,7 @@ static void shot(char *args)
 		         "{\"execute\":\"screendump\",\"arguments\":{\"filename\":\"%s\"}}\n", path);
 		free(scr);
 		scr = NULL;
-		if (qmp_cmd(cmd, now() + 10) != 0 || !(scr = load_ppm(path, &sw, &sh)))
+		if (qmp_cmd(cmd, now() + 10) != 0 || !(scr = vm_ppm_load(path, &sw, &sh)))
 			continue;
 		bad = 0;
 		for (y = 0; y < h; y++)

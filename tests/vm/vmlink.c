@@ -3,11 +3,14 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <stdarg.h>
+#include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
+#include <sys/wait.h>
 #include "vmlink.h"
 
 static int link_fd = -2;       /* -2 not tried, -1 none (stdout) */
@@ -191,4 +194,86 @@ int vm_shot(const char *name, const char *format, int w, int h, int rot, const c
 	else
 		vm_log("%s: screen %s equals the memory render", cur_port, name);
 	return ok;
+}
+
+/* ---- child programs ---- */
+
+int vm_spawn(vm_child *c, const char *const *argv)
+{
+	int p[2];
+	c->pid = -1;
+	c->fd = -1;
+	c->got = 0;
+	c->termed = 0;
+	c->t0 = vm_ms();
+	c->seen = -1;
+	if (pipe(p) != 0)
+		return -1;
+	c->pid = fork();
+	if (c->pid == 0) {
+		dup2(p[1], 1);
+		dup2(p[1], 2);
+		close(p[0]);
+		execv(argv[0], (char *const *)(uintptr_t)argv);
+		_exit(127);
+	}
+	close(p[1]);
+	if (c->pid < 0) {
+		close(p[0]);
+		return -1;
+	}
+	fcntl(p[0], F_SETFL, O_NONBLOCK);
+	c->fd = p[0];
+	return 0;
+}
+
+int vm_child_wait(vm_child *c, const char *after, long term_ms, long limit_ms, char *out, size_t n)
+{
+	int st = -1;
+	if (c->pid < 0) {
+		if (n)
+			out[0] = '\0';
+		return -1;
+	}
+	for (;;) {
+		ssize_t k = read(c->fd, out + c->got, n - 1 - c->got);
+		long now = vm_ms();
+		if (k > 0) {
+			c->got += (size_t)k;
+			out[c->got] = '\0';
+		} else if (k == 0 || c->got + 1 >= n) {
+			break;
+		}
+		out[c->got] = '\0';
+		if (c->seen < 0 && (!after || strstr(out, after)))
+			c->seen = now;
+		/* SIGTERM a given time after the child said it was ready, not after its
+		** start: a loaded machine may take long to get there. */
+		if (term_ms > 0 && !c->termed && c->seen >= 0 && now - c->seen >= term_ms) {
+			kill(c->pid, SIGTERM);
+			c->termed = 1;
+		}
+		if (limit_ms > 0 && now - c->t0 >= limit_ms) {
+			vm_log("%s: still running after %ld ms: killed", "child", limit_ms);
+			kill(c->pid, SIGKILL);
+			limit_ms = 0;
+		}
+		if (k <= 0)
+			vm_sleep_ms(20);
+	}
+	out[c->got] = '\0';
+	close(c->fd);
+	waitpid(c->pid, &st, 0);
+	c->pid = -1;
+	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+int vm_run(const char *const *argv, const char *after, long term_ms, long limit_ms, char *out, size_t n)
+{
+	vm_child c;
+	if (vm_spawn(&c, argv) != 0) {
+		out[0] = '\0';
+		return -1;
+	}
+	return vm_child_wait(&c, after, term_ms, limit_ms, out, n);
 }
