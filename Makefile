@@ -128,6 +128,25 @@ endef
 $(eval $(call cross_rule,arm,$(CROSS_ARM),arm-none-eabi))
 $(eval $(call cross_rule,rv32,$(CROSS_RV32),riscv64-unknown-elf))
 
+# The lean firmware figure (issue 6: Watkins + Gouraud under 8 KiB of text):
+# the core for Cortex-M4 -Os with the optional features off (config.h), a tiny
+# program that renders with Watkins + Gouraud (tests/lean/watkins_gouraud.c)
+# linked with --gc-sections; prints its text and the core's share of it.
+LEAN_KNOBS := -DPL_WITH_AA=0 -DPL_WITH_TRANSPARENCY=0 -DPL_WITH_PHONG=0 -DPL_WITH_MESHES=0
+$(eval $(call cross_rule,lean,$(CROSS_ARM) $(LEAN_KNOBS),arm-none-eabi))
+$(BUILD)/cross-lean/lean.elf: tests/lean/watkins_gouraud.c $(BUILD)/cross-lean/libpatchline.a
+	$(CROSS_ARM) $(CPPFLAGS) $(LEAN_KNOBS) $(WARN) -c $< -o $(BUILD)/cross-lean/lean.o
+	$(CROSS_ARM) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/cross-lean/lean.map \
+	  $(BUILD)/cross-lean/lean.o $(BUILD)/cross-lean/libpatchline.a -o $@
+.PHONY: lean
+lean: $(BUILD)/cross-lean/lean.elf
+	@arm-none-eabi-size $< | awk 'NR == 2 {t = $$1} END {printf "lean: Watkins + Gouraud firmware (Cortex-M4 -Os, gc-sections, %s): text+rodata=%d B", "$(LEAN_KNOBS)", t}'
+	@awk 'function hex(s, i, v, c) { v = 0; s = tolower(s); sub(/^0x/, "", s); for (i = 1; i <= length(s); i++) { c = index("0123456789abcdef", substr(s, i, 1)) - 1; v = v * 16 + c } return v } \
+	  /^Linker script and memory map/ {m = 1} !m {next} \
+	  /^ \.text/ { if (NF >= 4) { sz = hex($$3); f = $$4 } else { getline; sz = hex($$2); f = $$3 } \
+	    if (f ~ /libpatchline\.a/) core += sz; else other += sz } \
+	  END {printf " (code: core %d B, libgcc/libc/main %d B)\n", core, other}' $(BUILD)/cross-lean/lean.map
+
 cross: $(BUILD)/cross-arm/libpatchline.a $(BUILD)/cross-rv32/libpatchline.a
 	@set -e; for t in arm:arm-none-eabi rv32:riscv64-unknown-elf; do \
 	  d=$${t%%:*}; p=$${t#*:}; lib=$(BUILD)/cross-$$d/libpatchline.a; \
@@ -137,6 +156,7 @@ cross: $(BUILD)/cross-arm/libpatchline.a $(BUILD)/cross-rv32/libpatchline.a
 	  rw=$$($$p-size $$lib | awk 'NR>1 && ($$2 + $$3) > 0 {print $$6}'); \
 	  if [ -n "$$rw" ]; then echo "cross: $$d has mutable static data (.data/.bss) in:"; echo "$$rw"; exit 1; fi; \
 	done; echo "cross: OK (no floating-point helpers, no malloc/free/printf/fopen, no .data/.bss)"
+	@$(MAKE) --no-print-directory lean
 
 # ---- check: everything CI runs ----------------------------------------------
 check:

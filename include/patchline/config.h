@@ -62,6 +62,29 @@
 #define PL_WITH_PATCH_METHOD_MESHES 1
 #endif
 
+/* Optional features of the scan-line polygon methods (Watkins, Warnock) and of
+** pl_scene_triangles() (NNS): 0 leaves the code out of the build, for firmware
+** that links one method (see `make lean`); asking for the feature then returns
+** PL_ERR_UNSUPPORTED. Correctness features (near-plane clipping, penetrating
+** faces, degenerate patch normals) have no knob. Defaults: everything on. */
+/* Antialiasing by sub-scan-lines with exact coverage (opts->aa > 1). */
+#ifndef PL_WITH_AA
+#define PL_WITH_AA 1
+#endif
+/* Transparent materials (transmission > 0), composited back to front per span. */
+#ifndef PL_WITH_TRANSPARENCY
+#define PL_WITH_TRANSPARENCY 1
+#endif
+/* Per-pixel shading: Phong (interpolated normals) and exact (the patch's normal
+** at each pixel's (s, t)); without it the methods shade flat or Gouraud. */
+#ifndef PL_WITH_PHONG
+#define PL_WITH_PHONG 1
+#endif
+/* Polygon meshes (without it: patch scenes only, diced). */
+#ifndef PL_WITH_MESHES
+#define PL_WITH_MESHES 1
+#endif
+
 /* Programmer-error assertions; data errors are return codes, never asserts. */
 #ifndef PL_ASSERT
 #define PL_ASSERT(c) ((void)0)

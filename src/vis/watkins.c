@@ -182,6 +182,10 @@ typedef struct wk {
 } wk;
 
 static inline wface *FACE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool, h); }
+
+/* Object o of the scene is a mesh (always false in a build without meshes, so
+** the compiler drops the mesh code; setup() refuses such scenes there). */
+#define IS_MESH(w, o) (PL_WITH_MESHES && (w)->sc->obj[o].mesh != NULL)
 static inline wedge *EDGE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool, h); }
 
 /* ---- small helpers ----------------------------------------------------- */
@@ -1015,7 +1019,7 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 	const pl_object *ob;
 	prim_locate(w, k, &o, &i);
 	ob = &w->sc->obj[o];
-	if (ob->mesh) {
+	if (IS_MESH(w, o)) {
 		pl_vec3 e[PL_MAX_POLY_VERTS];
 		int n, err = face_eye(w, ob->mesh, i, e, &n);
 		if (err)
@@ -1686,27 +1690,48 @@ static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode,
 	int32_t y = w->row - f->yr * w->naa, k;   /* sub-rows from the reference */
 	int kind;
 	int64_t sa = pow2(ASH(f));
-	if (pmode == PL_PUT_DIRECT && !cover && w->kind >= 0 && w->kind != AT_ST &&
-	    (w->mode == PL_SHADE_FLAT || w->kind == AT_RGB) && pl_line_rgb_ok(fr)) {
-		/* opaque colour spans without aux: straight into the colour line */
+	uint32_t o, i;
+	pl_shading mode;
+	const pl_patch *patch = NULL;
+	/* the face's shading: which attribute it carries depends on the primitive */
+	if (w->kind >= 0 && w->kind != AT_ST) {
+		mode = (pl_shading)w->mode;
+	} else {
+		prim_locate(w, (uint32_t)f->id - 1, &o, &i);
+		if (IS_MESH(w, o)) {
+			mode = fr->shade_mesh;
+		} else {
+			mode = fr->shade_patch;
+			patch = &w->sc->obj[o].patches->patch[i];
+		}
+	}
+	kind = attr_kind(mode, patch != NULL);
+	if (mode == PL_SHADE_FLAT || kind == AT_RGB) {
 		int32_t rgb[3], drgb[3];
-		int flat = w->mode == PL_SHADE_FLAT;
 		for (k = 0; k < 3; k++) {
 			int64_t v = (int64_t)f->av[k] * 65536 +
 			            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * y) * sa;
-			rgb[k] = flat ? f->av[k] * 65536 : sat32(v);
-			drgb[k] = flat ? 0 : sat32((int64_t)f->aa[k] * sa);
+			rgb[k] = mode == PL_SHADE_FLAT ? f->av[k] * 65536 : sat32(v);
+			drgb[k] = mode == PL_SHADE_FLAT ? 0 : sat32((int64_t)f->aa[k] * sa);
 		}
-		pl_line_rgb(fr, x0, x1, rgb, drgb);
-		return;
+		if (pmode == PL_PUT_DIRECT && !cover && pl_line_rgb_ok(fr)) {
+			/* opaque colour spans without aux: no span record */
+			pl_line_rgb(fr, x0, x1, rgb, drgb);
+			return;
+		}
+		memset(&sp, 0, sizeof sp);
+		sp.interp = PL_SPAN_Z | PL_SPAN_RGB;
+		memcpy(sp.rgb, rgb, sizeof rgb);
+		memcpy(sp.drgb, drgb, sizeof drgb);
+	} else {
+		memset(&sp, 0, sizeof sp);
+		sp.interp = PL_SPAN_Z;
 	}
-	memset(&sp, 0, sizeof sp);
 	sp.y = w->prow;
 	sp.x0 = x0;
 	sp.x1 = x1;
 	sp.id = f->id;
 	sp.mat = face_mat(w, f);
-	sp.interp = PL_SPAN_Z;
 	if (cover) {
 		sp.interp |= PL_SPAN_COVER;
 		sp.cover = cover;
@@ -1714,32 +1739,9 @@ static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode,
 	sp.z = face_depth(f, x0, y) * 256;
 	sp.dz = (int64_t)f->za * pow2(ZSH(f)) * 256;
 	{
-		/* the face's shading: which attribute it carries depends on the primitive */
-		uint32_t o, i;
-		pl_shading mode;
-		const pl_patch *patch = NULL;
-		if (w->kind >= 0 && w->kind != AT_ST) {
-			mode = (pl_shading)w->mode;
-		} else {
-			prim_locate(w, (uint32_t)f->id - 1, &o, &i);
-			if (w->sc->obj[o].mesh) {
-				mode = fr->shade_mesh;
-			} else {
-				mode = fr->shade_patch;
-				patch = &w->sc->obj[o].patches->patch[i];
-			}
-		}
-		kind = attr_kind(mode, patch != NULL);
-		if (mode == PL_SHADE_FLAT || kind == AT_RGB) {
-			sp.interp |= PL_SPAN_RGB;
-			for (k = 0; k < 3; k++) {
-				int64_t v = (int64_t)f->av[k] * 65536 +
-				            ((int64_t)f->aa[k] * (x0 - f->xr) + (int64_t)f->ab[k] * y) * sa;
-				sp.rgb[k] = mode == PL_SHADE_FLAT ? f->av[k] * 65536 : sat32(v);
-				sp.drgb[k] = mode == PL_SHADE_FLAT ? 0 : sat32((int64_t)f->aa[k] * sa);
-			}
+		if (sp.interp & PL_SPAN_RGB) {
 			pl_line_put(fr, &sp, pmode);
-		} else if (kind == AT_NRM) {
+		} else if (PL_WITH_PHONG && kind == AT_NRM) {
 			sp.interp |= PL_SPAN_NRM;
 			for (k = 0; k < 3; k++) {
 				int64_t v = (int64_t)f->av[k] * 65536 +
@@ -1748,7 +1750,7 @@ static void emit_cov(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode,
 				sp.dn[k] = sat32((int64_t)f->aa[k] * sa);
 			}
 			pl_line_put(fr, &sp, pmode);
-		} else {
+		} else if (PL_WITH_PHONG) {
 			/* exact: the patch's own normal at each pixel's (s, t) */
 			int32_t x;
 			for (x = x0; x < x1; x++) {
@@ -2432,7 +2434,7 @@ static int walk_row(wk *w, int coherent)
 				int kept;
 				uint32_t cand = coherent ? pe_->aux : 0;
 				uint32_t win;
-				if (w->transp && !all_opaque(w)) {
+				if (PL_WITH_TRANSPARENCY && w->transp && !all_opaque(w)) {
 					if ((err = solve_span_transp(w, &pe, prev, p)))
 						return err;
 					win = 0;
@@ -2713,7 +2715,7 @@ static int warnock_pass(wk *w, int pass, uint16_t *buf, int32_t K)
 		for (k = a; k < e; k++) {
 			uint32_t o, i2;
 			prim_locate(w, w->ys.order[k], &o, &i2);
-			err = w->sc->obj[o].mesh ? enter_face(w, o, i2) : enter_patch(w, o, i2);
+			err = IS_MESH(w, o) ? enter_face(w, o, i2) : enter_patch(w, o, i2);
 			if (err)
 				return err;
 		}
@@ -2808,7 +2810,7 @@ int pl_scene_triangles(pl_frame *fr, pl_tri_sink sink, void *ctx)
 	for (k = 0; k < w.obj_first[w.sc->nobj] && !err; k++) {
 		uint32_t o2, i;
 		prim_locate(&w, k, &o2, &i);
-		if (w.sc->obj[o2].mesh) {
+		if (IS_MESH(&w, o2)) {
 			err = enter_face(&w, o2, i);
 		} else {
 			err = enter_patch(&w, o2, i);
@@ -2837,6 +2839,17 @@ static int setup(wk *w, pl_frame *fr)
 	w->vrows = fr->height * w->naa;
 	if (w->vrows > 65535)
 		return PL_ERR_ARG;   /* sub-rows are 16-bit in the edge records */
+	/* features a lean build left out (config.h) */
+	if ((!PL_WITH_AA && w->naa > 1) ||
+	    (!PL_WITH_PHONG && (fr->shade_mesh == PL_SHADE_PHONG || fr->shade_mesh == PL_SHADE_EXACT ||
+	                        fr->shade_patch == PL_SHADE_PHONG || fr->shade_patch == PL_SHADE_EXACT)))
+		return PL_ERR_UNSUPPORTED;
+	for (k = 0; k < s->nobj; k++)
+		if (!PL_WITH_MESHES && s->obj[k].mesh)
+			return PL_ERR_UNSUPPORTED;
+	for (k = 0; k < s->nmat; k++)
+		if (!PL_WITH_TRANSPARENCY && s->mat[k].transmit > 0)
+			return PL_ERR_UNSUPPORTED;
 	w->obj_first = pl_arena_array(fr->arena, (size_t)s->nobj + 1, sizeof *w->obj_first);
 	w->cn = pl_arena_array(fr->arena, s->nobj ? s->nobj : 1, sizeof *w->cn);
 	if (!w->obj_first || !w->cn)
@@ -2846,7 +2859,7 @@ static int setup(wk *w, pl_frame *fr)
 		w->obj_first[k] = total;
 		total += o->mesh ? o->mesh->nface : o->patches ? o->patches->n : 0;
 		w->cn[k] = NULL;
-		if (o->mesh && !o->mesh->nrm && fr->shade_mesh != PL_SHADE_FLAT &&
+		if (PL_WITH_MESHES && o->mesh && !o->mesh->nrm && fr->shade_mesh != PL_SHADE_FLAT &&
 		    (err = pl_mesh_corner_normals(o->mesh, fr->opts->crease_cos, fr->arena, &w->cn[k])))
 			return err;
 	}
@@ -2913,7 +2926,7 @@ static int run_pass(wk *w, int pass)
 				for (k = a; k < b; k++) {
 					uint32_t o, i;
 					prim_locate(w, w->ys.order[k], &o, &i);
-					err = w->sc->obj[o].mesh ? enter_face(w, o, i) : enter_patch(w, o, i);
+					err = IS_MESH(w, o) ? enter_face(w, o, i) : enter_patch(w, o, i);
 					if (err)
 						return err;
 				}
@@ -2922,7 +2935,7 @@ static int run_pass(wk *w, int pass)
 			}
 			if ((err = ael_sort(w)))
 				return err;
-			if (w->naa > 1) {
+			if (PL_WITH_AA && w->naa > 1) {
 				err = walk_row_aa(w);
 			} else {
 				coherent = w->last_row >= 0 && w->changed == 0 && w->nael > 0;
