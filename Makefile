@@ -131,8 +131,10 @@ $(eval $(call cross_rule,rv32,$(CROSS_RV32),riscv64-unknown-elf))
 # The lean firmware figure (issue 6: Watkins + Gouraud under 8 KiB of text):
 # the core for Cortex-M4 -Os with the optional features off (config.h), a tiny
 # program that renders with Watkins + Gouraud (tests/lean/watkins_gouraud.c)
-# linked with --gc-sections; prints its text and the core's share of it.
-LEAN_KNOBS := -DPL_WITH_AA=0 -DPL_WITH_TRANSPARENCY=0 -DPL_WITH_PHONG=0 -DPL_WITH_MESHES=0
+# linked with --gc-sections (rgb565 only, no error diffusion); prints its text
+# and the core's share of it.
+LEAN_KNOBS := -DPL_WITH_AA=0 -DPL_WITH_TRANSPARENCY=0 -DPL_WITH_PHONG=0 -DPL_WITH_MESHES=0 \
+              -DPL_WITH_FORMATS=0x10u -DPL_WITH_DIFFUSION=0
 $(eval $(call cross_rule,lean,$(CROSS_ARM) $(LEAN_KNOBS),arm-none-eabi))
 $(BUILD)/cross-lean/lean.elf: tests/lean/watkins_gouraud.c $(BUILD)/cross-lean/libpatchline.a
 	$(CROSS_ARM) $(CPPFLAGS) $(LEAN_KNOBS) $(WARN) -c $< -o $(BUILD)/cross-lean/lean.o
