@@ -79,10 +79,15 @@ static inline int64_t pl_fsar(int64_t v, unsigned n)
 	return r >> 63 ? -(int64_t)(~r) - 1 : (int64_t)r;
 }
 
-/* a * u / 2^30 for u in Q2.30, rounded to nearest (ties up). */
+/* a * u / 2^30 for u in Q2.30, rounded to nearest (ties up); the caller keeps
+** the result in int32 range. The floor is taken of the product biased by 2^62
+** in unsigned arithmetic (a * u + 2^29 + 2^62 lies in [0, 2^63 + 2^29] for any
+** int32 a, u), so no negative value is shifted: the same value as
+** pl_fsar(a * u + 2^29, 30) in three instructions. */
 static inline int32_t pl_fmul(int32_t a, int32_t u)
 {
-	return (int32_t)pl_fsar((int64_t)a * u + (1 << 29), 30);
+	uint64_t t = (uint64_t)((int64_t)a * u) + (((uint64_t)1 << 62) + ((uint64_t)1 << 29));
+	return (int32_t)((int64_t)(t >> 30) - ((int64_t)1 << 32));
 }
 
 static inline void pl_fcubic_eval(const int32_t q[4], pl_q30 u, int32_t *v, int32_t *dv)
