@@ -185,5 +185,6 @@ int plvm_plrender_gud(int argc, char **argv)
 		vm_check(rc == 1 && strstr(out, "gud:1234:5678"), "--port gud:1234:5678 (no such device): status %d, %s",
 		         rc, out);
 	}
+	vm_port_no_permission("gud");
 	return 0;
 }

@@ -403,6 +403,79 @@ static void spi_cli_case(const char *chip, const char *dev, const char *panel, i
 	free(ppm);
 }
 
+/* A port in front of another that runs `cmd` before line `at` is passed on: the
+** device disappears in the middle of a frame. */
+typedef struct cut_port { const pl_port *inner; int32_t at; const char *cmd; int done; } cut_port;
+
+static int cut_begin(void *ctx, const pl_frame_info *fi)
+{
+	cut_port *c = ctx;
+	return c->inner->ops->frame_begin ? c->inner->ops->frame_begin(c->inner->ctx, fi) : 0;
+}
+
+static int cut_line(void *ctx, int32_t y, const uint8_t *px, size_t n)
+{
+	cut_port *c = ctx;
+	if (y == c->at && !c->done) {
+		c->done = 1;
+		if (system(c->cmd) != 0)
+			vm_log("'%s' failed", c->cmd);
+	}
+	return c->inner->ops->line(c->inner->ctx, y, px, n);
+}
+
+static int cut_end(void *ctx)
+{
+	cut_port *c = ctx;
+	return c->inner->ops->frame_end ? c->inner->ops->frame_end(c->inner->ctx) : 0;
+}
+
+/* spidev's controller removed (rmmod spi-plvm) in the middle of a frame: the
+** frame fails with a clear error, close releases everything (the lines can be
+** requested again), the process carries on. Last: the controller stays gone. */
+static void spi_gone_case(const char *chip, const char *dev)
+{
+	static const pl_port_ops ops = { cut_begin, cut_line, NULL, NULL, cut_end };
+	pl_spi_config c;
+	pl_spi s;
+	pl_port inner, port;
+	pl_spi_gpiod g;
+	cut_port cp;
+	char msg[128];
+	int err;
+
+	pl_spi_config_default(&c, PL_SPI_ST7789);
+	c.spidev = dev;
+	c.gpiochip = chip;
+	c.dc = 0;
+	c.reset = 1;
+	c.backlight = 2;
+	c.width = 240;
+	c.height = 240;
+	err = pl_spi_open(&s, &c);
+	if (!vm_check(err == 0, "gone: open %s: %s", dev, err ? s.msg : "ok"))
+		return;
+	pl_spi_port(&s, &inner);
+	err = vm_frame_send("pattern:2", &inner, s.width, s.height, msg, sizeof msg);
+	vm_check(err == 0, "gone: a frame through spidev: %s", err ? s.msg : "ok");
+	cp.inner = &inner;
+	cp.at = 100;
+	cp.cmd = "rmmod spi_plvm";
+	cp.done = 0;
+	port = inner;
+	port.ops = &ops;
+	port.ctx = &cp;
+	err = vm_frame_send("pattern:3", &port, s.width, s.height, msg, sizeof msg);
+	vm_check(err == PL_ERR_DEVICE && access(dev, F_OK) != 0,
+	         "gone: the SPI controller removed at line 100: a clear error (%d): %s", err, s.msg);
+	err = pl_spi_close(&s);
+	vm_log("gone: close returned %d", err);
+	err = pl_spi_gpiod_open(&g, chip, 0, 1, 2, -1);
+	vm_check(err == 0, "gone: the lines were released: %s", err ? g.msg : "ok");
+	if (err == 0)
+		pl_spi_gpiod_close(&g);
+}
+
 /*   plrender-spi CHIP SPIDEV
 ** plrender --port spi:... through the real spidev driver into spi-plvm (the VM's
 ** recording SPI controller, D/C sampled from gpio-mockup's line 0), the stream fed
@@ -426,5 +499,13 @@ int plvm_plrender_spi(int argc, char **argv)
 		int rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
 		vm_check(rc == 1 && strstr(out, "/dev/spidev7.0"), "--port spi on a missing spidev: status %d, %s", rc, out);
 	}
+	{
+		char spec[160];
+		snprintf(spec, sizeof spec, "spi:st7789,dev=%s,chip=%s,dc=0,reset=1", argv[2], argv[1]);
+		vm_port_no_permission(spec);
+		/* and nothing was left held: the same lines and spidev open again */
+		spi_cli_case(argv[1], argv[2], "st7789", 180, 240, 320, 0, 0, 0);
+	}
+	spi_gone_case(argv[1], argv[2]);
 	return 0;
 }

@@ -13,6 +13,8 @@
 #include <unistd.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <sys/time.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <linux/videodev2.h>
 #include "patchline.h"
@@ -504,6 +506,104 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 	free(ref);
 }
 
+/* vivid's "Disconnect" button acts like a USB unplug: every node of the instance
+** fails from then on, and comes back once all its file handles are closed. The
+** port: a clear error for the frame, a clean close, and it opens again. */
+static void disconnect_case(const vnodes *n)
+{
+	pl_v4l2_config c;
+	pl_v4l2 v;
+	pl_port port;
+	char msg[256];
+	int err;
+
+	pl_v4l2_config_default(&c);
+	c.device = n->out;
+	c.output = 1;
+	c.format = PL_FMT_YUYV;
+	c.width = 640;
+	c.height = 480;
+	err = pl_v4l2_open(&v, &c);
+	if (!vm_check(err == 0, "disconnect: open %s: %s", n->out, err ? v.msg : "ok"))
+		return;
+	pl_v4l2_port(&v, &port);
+	err = vm_frame_send("pattern:1", &port, 640, 480, msg, sizeof msg);
+	vm_check(err == 0, "disconnect: a frame before: %s", err ? v.msg : "ok");
+	if (!vm_check(find_ctrl_set(n->out, "Disconnect", 1), "disconnect: vivid's Disconnect pressed")) {
+		pl_v4l2_close(&v);
+		return;
+	}
+	err = vm_frame_send("pattern:2", &port, 640, 480, msg, sizeof msg);
+	if (err == 0)   /* the frame may have been queued before the driver noticed */
+		err = vm_frame_send("pattern:3", &port, 640, 480, msg, sizeof msg);
+	vm_check(err == PL_ERR_DEVICE || err == PL_ERR_NODEV, "disconnect: the device gone mid-stream is a clear "
+	         "error (%d): %s", err, v.msg);
+	err = pl_v4l2_close(&v);
+	vm_log("disconnect: close returned %d%s%s", err, err ? ": " : "", err ? v.msg : "");
+	/* All handles closed: vivid reconnects; nothing of ours was left open. */
+	{
+		long end = vm_ms() + 20000;
+		do err = pl_v4l2_open(&v, &c); while (err != 0 && vm_ms() < end && (vm_sleep_ms(100), 1));
+	}
+	if (vm_check(err == 0, "disconnect: after close it opens again: %s", err ? v.msg : "ok")) {
+		pl_v4l2_port(&v, &port);
+		err = vm_frame_send("pattern:4", &port, 640, 480, msg, sizeof msg);
+		vm_check(err == 0, "disconnect: and takes frames: %s", err ? v.msg : "ok");
+		pl_v4l2_close(&v);
+	}
+}
+
+/* A signal every millisecond (handler without SA_RESTART), so that the port's
+** ioctls and its bounded DQBUF wait see EINTR: frames still go out. */
+static volatile sig_atomic_t ticks;
+static void on_tick(int sig)
+{
+	(void)sig;
+	ticks++;
+}
+
+static void eintr_case(const vnodes *n)
+{
+	struct sigaction sa, old;
+	struct itimerval it, off;
+	pl_v4l2_config c;
+	pl_v4l2 v;
+	pl_port port;
+	char msg[256];
+	int err = 0, i;
+
+	pl_v4l2_config_default(&c);
+	c.device = n->out;
+	c.output = 1;
+	c.format = PL_FMT_RGB565;
+	c.width = 640;
+	c.height = 480;
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = on_tick;
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGALRM, &sa, &old);
+	memset(&it, 0, sizeof it);
+	memset(&off, 0, sizeof off);
+	it.it_interval.tv_usec = 1000;
+	it.it_value.tv_usec = 1000;
+	ticks = 0;
+	setitimer(ITIMER_REAL, &it, NULL);
+	err = pl_v4l2_open(&v, &c);
+	if (err == 0) {
+		pl_v4l2_port(&v, &port);
+		for (i = 0; i < 8 && err == 0; i++)
+			err = vm_frame_send("pattern:6", &port, 640, 480, msg, sizeof msg);
+		if (err == 0)
+			err = pl_v4l2_close(&v);
+		else
+			pl_v4l2_close(&v);
+	}
+	setitimer(ITIMER_REAL, &off, NULL);
+	sigaction(SIGALRM, &old, NULL);
+	vm_check(err == 0 && ticks > 0, "EINTR: open, 8 frames and close under a signal a millisecond (%d signals): %s",
+	         (int)ticks, err ? v.msg : "ok");
+}
+
 int plvm_v4l2(int argc, char **argv)
 {
 	vnodes n, m;
@@ -536,6 +636,8 @@ int plvm_v4l2(int argc, char **argv)
 		find_ctrl_set(m.cap, "OSD Text Mode", 2);
 		loop_case(&m, 1, 0, PL_FMT_RGB888, PL_V4L2_FIELD_NONE, 640, 480, "pattern:3");
 		loop_case(&m, 0, V4L2_STD_NTSC_M, PL_FMT_YUYV, PL_V4L2_FIELD_ALTERNATE, 720, 480, "pattern:4");
+		eintr_case(&m);
+		disconnect_case(&m);
 	}
 
 	/* The same through plrender's --port. */
@@ -558,6 +660,8 @@ int plvm_v4l2(int argc, char **argv)
 		a[5] = "v4l2:/dev/video99";
 		rc = vm_run(a, NULL, 0, 60000, out, sizeof out);
 		vm_check(rc == 1 && strstr(out, "/dev/video99"), "--port v4l2:/dev/video99: status %d, %s", rc, out);
+		snprintf(spec, sizeof spec, "v4l2:%s,output=1", n.out);
+		vm_port_no_permission(spec);
 	}
 	return 0;
 }

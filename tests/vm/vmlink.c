@@ -200,6 +200,11 @@ int vm_shot(const char *name, const char *format, int w, int h, int rot, const c
 
 int vm_spawn(vm_child *c, const char *const *argv)
 {
+	return vm_spawn_as(c, argv, -1);
+}
+
+int vm_spawn_as(vm_child *c, const char *const *argv, int uid)
+{
 	int p[2];
 	c->pid = -1;
 	c->fd = -1;
@@ -214,6 +219,8 @@ int vm_spawn(vm_child *c, const char *const *argv)
 		dup2(p[1], 1);
 		dup2(p[1], 2);
 		close(p[0]);
+		if (uid >= 0 && (setgid((gid_t)uid) != 0 || setuid((uid_t)uid) != 0))
+			_exit(126);
 		execv(argv[0], (char *const *)(uintptr_t)argv);
 		_exit(127);
 	}
@@ -276,4 +283,14 @@ int vm_run(const char *const *argv, const char *after, long term_ms, long limit_
 		return -1;
 	}
 	return vm_child_wait(&c, after, term_ms, limit_ms, out, n);
+}
+
+void vm_port_no_permission(const char *spec)
+{
+	static char out[4096];
+	const char *a[] = { "/plvm/plrender", "teapot", "--size", "64x48", "--port", spec, "--no-progress", NULL };
+	vm_child c;
+	int rc = vm_spawn_as(&c, a, 65534) == 0 ? vm_child_wait(&c, NULL, 0, 60000, out, sizeof out) : -1;
+	vm_check(rc == 1 && (strstr(out, "ermission") || strstr(out, "not permitted")),
+	         "--port %s as nobody (no permission): status %d, %s", spec, rc, out);
 }

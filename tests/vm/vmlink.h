@@ -17,6 +17,11 @@
 ** return the exit status, -1 if it did not exit normally or did not start. */
 typedef struct vm_child { int pid, fd, termed; size_t got; long t0, seen; } vm_child;
 int vm_spawn(vm_child *c, const char *const *argv);
+/* The same as user and group uid (>= 0), e.g. 65534 (nobody): no permission. */
+int vm_spawn_as(vm_child *c, const char *const *argv, int uid);
+/* plrender (/plvm/plrender) as nobody with --port spec: a check that it fails
+** with status 1 and says the permission is missing. */
+void vm_port_no_permission(const char *spec);
 int vm_child_wait(vm_child *c, const char *after, long term_ms, long limit_ms, char *out, size_t n);
 int vm_run(const char *const *argv, const char *after, long term_ms, long limit_ms, char *out, size_t n);
 
@@ -52,6 +57,11 @@ void vm_sleep_ms(long ms);
 ** return the exit status, -1 if it did not exit normally or did not start. */
 typedef struct vm_child { int pid, fd, termed; size_t got; long t0, seen; } vm_child;
 int vm_spawn(vm_child *c, const char *const *argv);
+/* The same as user and group uid (>= 0), e.g. 65534 (nobody): no permission. */
+int vm_spawn_as(vm_child *c, const char *const *argv, int uid);
+/* plrender (/plvm/plrender) as nobody with --port spec: a check that it fails
+** with status 1 and says the permission is missing. */
+void vm_port_no_permission(const char *spec);
 int vm_child_wait(vm_child *c, const char *after, long term_ms, long limit_ms, char *out, size_t n);
 int vm_run(const char *const *argv, const char *after, long term_ms, long limit_ms, char *out, size_t n);
 
