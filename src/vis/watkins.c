@@ -1281,6 +1281,32 @@ static inline uint32_t cell_at(wpatch *ps, uint32_t n, uint32_t k, int32_t *y0)
 	}
 }
 
+/* Entry k of the sorted list: cell `cell` with first row y0; entry a moved to b. */
+static inline void cell_put(wpatch *ps, uint32_t n, uint32_t k, uint32_t cell, int32_t y0)
+{
+	unsigned char *c = patch_cells(ps, n);
+	if (ps->compact) {
+		c[2 * k] = (unsigned char)cell;
+		c[2 * k + 1] = (unsigned char)(y0 - ps->cbase);
+	} else {
+		wcell w;
+		w.cell = (uint16_t)cell;
+		w.y0 = (uint16_t)y0;
+		memcpy(c + 4 * (size_t)k, &w, sizeof w);
+	}
+}
+
+static inline void cell_move(wpatch *ps, uint32_t n, uint32_t a, uint32_t b)
+{
+	unsigned char *c = patch_cells(ps, n);
+	if (ps->compact) {
+		c[2 * b] = c[2 * a];
+		c[2 * b + 1] = c[2 * a + 1];
+	} else {
+		memcpy(c + 4 * (size_t)b, c + 4 * (size_t)a, 4);   /* distinct entries */
+	}
+}
+
 static size_t patch_bytes(uint32_t n, uint32_t ncell, int compact)
 {
 	return sizeof(wpatch) + (2 * ((size_t)n + 1) + 1) * sizeof(uint16_t) +
@@ -1324,36 +1350,41 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		return err;
 	tmp.clip = (uint8_t)(clip || w->sink);
 	if (!clip) {
-		/* first rows of the grid points, then of the cells */
+		/* first rows of the grid points (two lines at a time), then of the
+		** cells; the scratch is one patch block's size for n = 8, so it is
+		** reused by patches and grid lines once freed */
 		pl_q16 *gy;
 		eye_cp P;
-		size_t ncy = ((size_t)n * n + 1) & ~(size_t)1;   /* keeps the cell list aligned */
-		size_t gbytes = ((size_t)(n + 1) * (n + 1)) * sizeof(pl_q16) + ncy * sizeof(int16_t) +
-		                (size_t)n * n * sizeof(wcell);
+		size_t gbytes = 2 * ((size_t)n + 1) * sizeof(pl_q16) + (size_t)n * n * sizeof(int16_t);
 		th = pl_pool_alloc(&w->pool, gbytes);
 		if (!th)
 			return PL_ERR_NOMEM;
 		tmp_bytes = (uint32_t)gbytes;
 		gy = pl_pool_ptr(&w->pool, th);
-		cy0 = (int16_t *)(void *)(gy + (n + 1) * (n + 1));
+		cy0 = (int16_t *)(void *)(gy + 2 * (n + 1));
 		tmp.dir = 0;
 		eye_points(w, &tmp, P);
 		for (i = 0; i <= n && !tmp.clip; i++) {
-			int r = eval_line_p(w, &tmp, i, NULL, 1, gy + i * (n + 1), (const int64_t (*)[4][3])P);
+			pl_q16 *g0 = gy + ((i + 1) & 1) * (n + 1), *g1 = gy + (i & 1) * (n + 1);
+			int r = eval_line_p(w, &tmp, i, NULL, 1, g1, (const int64_t (*)[4][3])P);
 			if (r < 0) {
 				pl_pool_free(&w->pool, th, gbytes);
 				return r;
 			}
-			if (r)
+			if (r) {
 				tmp.clip = 1;
-		}
-		if (!tmp.clip) {
-			/* margin: a cell may start 1/256 pixel early (lines are evaluated
-			** in either direction later, with different roundings inside) */
-			for (i = 0; i < n; i++)
+				break;
+			}
+			if (i == 0)
+				continue;
+			/* the cells of strip i - 1 (lines i - 1 and i); margin: a cell may
+			** start 1/256 pixel early (lines are evaluated in either direction
+			** later, with different roundings inside) */
+			{
+				uint32_t ic = i - 1;
 				for (j = 0; j < n; j++) {
-					pl_q16 a = gy[i * (n + 1) + j], b = gy[(i + 1) * (n + 1) + j];
-					pl_q16 c = gy[(i + 1) * (n + 1) + j + 1], d = gy[i * (n + 1) + j + 1];
+					pl_q16 a = g0[j], b = g1[j];
+					pl_q16 c = g1[j + 1], d = g0[j + 1];
 					pl_q16 lo = a, hi = a;
 					int32_t r0, r1;
 					lo = b < lo ? b : lo;
@@ -1367,12 +1398,13 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 					if (r0 < 0) r0 = 0;
 					if (r1 >= H) r1 = H - 1;
 					if (r1 < r0 || r1 < w->band_lo) {
-						cy0[i * n + j] = -1;
+						cy0[ic * n + j] = -1;
 						continue;
 					}
-					cy0[i * n + j] = (int16_t)r0;
+					cy0[ic * n + j] = (int16_t)r0;
 					nc++;
 				}
+			}
 		}
 	}
 	if (tmp.clip) {
@@ -1382,7 +1414,6 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		nc = n * n;
 	}
 	{
-		wcell *cl;
 		uint16_t *lref;
 		uint32_t c = 0;
 		if (tmp.clip) {
@@ -1430,22 +1461,17 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 				}
 			}
 			tmp.dir = life[1] < life[0] ? 1 : 0;
-			cl = (wcell *)(void *)(cy0 + (((size_t)n * n + 1) & ~(size_t)1));   /* sorted in the scratch block */
-			for (i = 0; i < n * n; i++)
-				if (cy0[i] >= 0) {
-					/* insertion by first row (cells arrive nearly sorted by row) */
-					uint32_t at = c;
-					while (at > 0 && cl[at - 1].y0 > (uint16_t)cy0[i]) {
-						cl[at] = cl[at - 1];
-						at--;
+			{
+				/* two bytes a cell when numbers and rows fit */
+				int32_t ylo = INT32_MAX, yhi = -1;
+				for (i = 0; i < n * n; i++)
+					if (cy0[i] >= 0) {
+						if (cy0[i] < ylo) ylo = cy0[i];
+						if (cy0[i] > yhi) yhi = cy0[i];
 					}
-					cl[at].cell = (uint16_t)i;
-					cl[at].y0 = (uint16_t)cy0[i];
-					c++;
-				}
-			/* two bytes a cell when numbers and rows fit */
-			tmp.cbase = (int16_t)(nc ? cl[0].y0 : 0);
-			tmp.compact = n <= 16 && (!nc || cl[nc - 1].y0 - cl[0].y0 <= 255);
+				tmp.cbase = (int16_t)(nc ? ylo : 0);
+				tmp.compact = n <= 16 && (!nc || yhi - ylo <= 255);
+			}
 			nh = pl_pool_alloc(&w->pool, patch_bytes(n, n * n, tmp.compact));
 			if (!nh) {
 				pl_pool_free(&w->pool, th, tmp_bytes);
@@ -1453,16 +1479,35 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 			}
 			ps = pl_pool_ptr(&w->pool, nh);
 			*ps = tmp;
-			{
+			/* the cells in order of first row, stable (they arrive nearly
+			** sorted): insertion straight into the patch's list */
+			if (ps->compact) {
 				unsigned char *cc = patch_cells(ps, n);
-				for (i = 0; i < nc; i++) {
-					if (ps->compact) {
-						cc[2 * i] = (unsigned char)cl[i].cell;
-						cc[2 * i + 1] = (unsigned char)(cl[i].y0 - ps->cbase);
-					} else {
-						memcpy(cc + 4 * (size_t)i, &cl[i], sizeof cl[i]);
+				for (i = 0; i < n * n; i++)
+					if (cy0[i] >= 0) {
+						uint32_t at = c;
+						unsigned char yb = (unsigned char)(cy0[i] - ps->cbase);
+						while (at > 0 && cc[2 * at - 1] > yb) {
+							cc[2 * at] = cc[2 * at - 2];
+							cc[2 * at + 1] = cc[2 * at - 1];
+							at--;
+						}
+						cc[2 * at] = (unsigned char)i;
+						cc[2 * at + 1] = yb;
+						c++;
 					}
-				}
+			} else {
+				for (i = 0; i < n * n; i++)
+					if (cy0[i] >= 0) {
+						uint32_t at = c;
+						int32_t y0i = cy0[i], ya;
+						while (at > 0 && (cell_at(ps, n, at - 1, &ya), ya > y0i)) {
+							cell_move(ps, n, at - 1, at);
+							at--;
+						}
+						cell_put(ps, n, at, i, y0i);
+						c++;
+					}
 			}
 			pl_pool_free(&w->pool, th, tmp_bytes);
 		}
