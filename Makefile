@@ -169,9 +169,9 @@ check:
 	$(MAKE) cross
 	$(MAKE) install-check
 	$(MAKE) firmware-test
-	@# the ports against the kernel's own drivers in a VM (TCG: timing under heavy
-	@# host load has failed a run in ten; one retry, and the log says so)
-	$(MAKE) vm-test || { echo "vm-test: failed once, retrying"; $(MAKE) vm-test; }
+	@# the ports against the kernel's own drivers in a VM; its waits are bounded
+	@# but independent of host load, so no retry (tests/vm/README.md)
+	$(MAKE) vm-test
 
 # ---- demo, bench, install ---------------------------------------------------
 demo:
