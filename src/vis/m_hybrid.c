@@ -407,8 +407,8 @@ static void predict_mid(const endd *a, const endd *b, int L, int k, int step, ps
 #define FB 24
 #define FBZ 8
 
-static void blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t e0, int64_t e1,
-                        int L, unsigned order, unsigned fb, int64_t acc[6])
+static int blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t e0, int64_t e1,
+                       int L, unsigned order, unsigned fb, int64_t acc[6])
 {
 	/* coefficients of the polynomial in the pixel index i (b_k = a_k / L^k), times
 	** 2^FB; the u-polynomial's coefficients for d = L f', e = L^2 f'' */
@@ -452,6 +452,24 @@ static void blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t 
 	acc[3] = 6 * b[3] + 36 * b[4] + 150 * b[5];
 	acc[4] = 24 * b[4] + 240 * b[5];
 	acc[5] = 120 * b[5];
+	{
+		/* whether plain additions are safe over the L steps: every difference is
+		** at most 2^5 sum_j |b_j| (L + 5)^j (a k-th difference of i^j, i <= L, is
+		** at most 2^k (L + k)^j), below 2^63 when each term is below 2^55 */
+		unsigned lb = ps_bitlen((uint64_t)L + 5);
+		for (k = 0; k < 6; k++)
+			if (b[k] && ps_bitlen(ps_abs64(b[k])) + (unsigned)k * lb > 55)
+				return 0;
+	}
+	return 1;
+}
+
+/* One step of the difference table when blend_setup found it safe. */
+static inline void blend_step_fast(int64_t acc[6], unsigned n)
+{
+	unsigned k;
+	for (k = 0; k < n; k++)
+		acc[k] += acc[k + 1];
 }
 
 static inline void blend_step(int64_t acc[6], unsigned n)
@@ -512,9 +530,10 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 	unsigned no = order <= 1 ? 1 : order <= 3 ? 3 : 5;
 	int64_t sgn = step;
 	/* derivatives along the walking direction: d/di = step * d/dx */
+	int safe = 1;
 	for (k = 0; k < 3; k++)
-		blend_setup(a->n[k], b->n[k], sgn * a->n1[k], sgn * b->n1[k], a->n2[k], b->n2[k], L, order, FB, an[k]);
-	blend_setup(pl_fsar(a->z, 16), pl_fsar(b->z, 16), sgn * pl_fsar(a->z1, 16), sgn * pl_fsar(b->z1, 16),
+		safe &= blend_setup(a->n[k], b->n[k], sgn * a->n1[k], sgn * b->n1[k], a->n2[k], b->n2[k], L, order, FB, an[k]);
+	safe &= blend_setup(pl_fsar(a->z, 16), pl_fsar(b->z, 16), sgn * pl_fsar(a->z1, 16), sgn * pl_fsar(b->z1, 16),
 	            pl_fsar(a->z2, 16), pl_fsar(b->z2, 16), L, order > 3 ? 3 : order, FBZ, az);
 	if (ps->need_st) {
 		blend_setup(a->u, b->u, sgn * a->u1, sgn * b->u1, a->u2, b->u2, L, order, FB, as[0]);
@@ -633,9 +652,15 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 #endif
 		ps_frag(ps, pc, x0 + step * i, i == 0 ? (pl_depth)(a->z >> 16) : z, n, i == 0 ? a->u : u,
 		        i == 0 ? a->v : v);
-		for (k = 0; k < 3; k++)
-			blend_step(an[k], no);
-		blend_step(az, 3);
+		if (safe) {
+			for (k = 0; k < 3; k++)
+				blend_step_fast(an[k], no);
+			blend_step_fast(az, 3);
+		} else {
+			for (k = 0; k < 3; k++)
+				blend_step(an[k], no);
+			blend_step(az, 3);
+		}
 	}
 #ifdef PS_EVIDENCE
 	if (ev_ok && L >= 2) {
