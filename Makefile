@@ -314,7 +314,7 @@ CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffu
 # -misa-spec=2.2 keeps CSR instructions in the base ISA with the rv32imac libgcc.
 CROSS_FWRV  := $(CROSS_RV32) -misa-spec=2.2 -Iexamples/firmware/libc
 FW_HOSTDEF  := $(if $(filter 1,$(FW_PATTERN)),-DFW_PATTERN)
-FW_TOOLS    := $(BUILD)/bin/scene2c $(FW_DIR)/fwref $(FW_DIR)/libinsn.so
+FW_TOOLS    := $(BUILD)/bin/scene2c $(FW_DIR)/fwref $(FW_DIR)/libinsn.so $(FW_DIR)/lean-check
 FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.a \
                $(BUILD)/cross-fwrv32/libpatchline.a
 
@@ -334,6 +334,18 @@ $(FW_DIR)/fwref: tests/firmware/fwref.c examples/firmware/frame.c examples/firmw
                  examples/firmware/frame.h $(FW_DIR)/scene/fw_scene.c $(LIB)
 	$(CC) $(CPPFLAGS) -Iexamples/firmware -I$(FW_DIR)/scene $(CFLAGS_HOST) $(FW_HOSTDEF) \
 	  $(filter %.c,$^) $(LIB) -o $@
+
+# The lean core (examples/firmware/fw_config.h) on the host, under the sanitizers:
+# tests/firmware/lean.c checks that what it leaves out is refused cleanly.
+FW_SANFLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+FW_LEAN_OBJ := $(patsubst %.c,$(FW_DIR)/lean/%.o,$(CORE_SRC) $(MEM_SRC))
+$(FW_DIR)/lean/%.o: %.c examples/firmware/fw_config.h $(wildcard include/*.h include/patchline/*.h src/*.h src/*/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(WARN) $(STRICT) $(FW_SANFLAGS) -include examples/firmware/fw_config.h -c $< -o $@
+
+$(FW_DIR)/lean-check: tests/firmware/lean.c $(FW_DIR)/scene/fw_scene.c $(FW_LEAN_OBJ)
+	$(CC) $(CPPFLAGS) -I$(FW_DIR)/scene $(WARN) $(FW_SANFLAGS) -include examples/firmware/fw_config.h \
+	  $(filter %.c,$^) $(FW_LEAN_OBJ) -o $@
 
 # The instruction-counting QEMU plugin (declares the few plugin API calls it uses).
 $(FW_DIR)/libinsn.so: tests/firmware/insn.c

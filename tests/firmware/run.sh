@@ -53,7 +53,7 @@ MHZ=72
 for t in qemu-system-arm qemu-system-riscv32 arm-none-eabi-gcc riscv64-unknown-elf-gcc; do
 	command -v $t >/dev/null 2>&1 || { echo "firmware: $t missing (apt-get install qemu-system-arm qemu-system-misc gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf)"; exit 1; }
 done
-for f in "$SCENE2C" "$FWREF" "$PLUGIN" "$FW_DIR/scene/fw_scene.c"; do
+for f in "$SCENE2C" "$FWREF" "$PLUGIN" "$FW_DIR/scene/fw_scene.c" "$FW_DIR/lean-check"; do
 	[ -e "$f" ] || { echo "firmware: $f missing (run make firmware)"; exit 1; }
 done
 
@@ -61,6 +61,18 @@ mkdir -p "$FW_DIR/img"
 SUMMARY=$FW_DIR/summary.txt
 : > "$SUMMARY"
 ok=1
+
+# The lean core the m3 and OLED images link (examples/firmware/fw_config.h), on
+# the host under ASan+UBSan: what it leaves out is refused with
+# PL_ERR_UNSUPPORTED, what it keeps renders.
+if [ "$FW_PATTERN" != 1 ]; then
+	if "$FW_DIR/lean-check" > "$FW_DIR/lean-check.txt" 2>&1; then
+		echo "firmware: lean core (fw_config.h) on the host: $(tail -1 "$FW_DIR/lean-check.txt")"
+	else
+		echo "firmware: lean core (fw_config.h) on the host FAILED:"; sed 's/^/firmware:   /' "$FW_DIR/lean-check.txt"
+		ok=0
+	fi
+fi
 
 # ---- per-method settings ----------------------------------------------------------
 # mopts METHOD: the settings the issue measures a method with, as scene2c/fwref

@@ -1,0 +1,71 @@
+/* lean: the core built as the firmware images build it (examples/firmware/
+** fw_config.h), on the host under the sanitizers: what the lean build leaves out
+** is refused with PL_ERR_UNSUPPORTED, never drawn wrongly or overrun, and what it
+** keeps still renders. Prints "N passed, N failed". */
+#include <stdio.h>
+#include <string.h>
+#include "patchline.h"
+#include "patchline/mem.h"
+#include "fw_scene.h"
+
+static unsigned char work[1 << 20];
+static uint8_t fb[240][320 * 4];
+static int passed, failed;
+
+static int render(const pl_scene *s, pl_format f, pl_dither d, const pl_method *m)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	pl_mem mem;
+	pl_arena a;
+	pl_view_fit(&v, s, 320, 240);
+	pl_render_opts_default(&o);
+	o.method = m;
+	o.dither = d;
+	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, f, PL_ORDER_RASTER, &port);
+	pl_arena_init(&a, work, sizeof work);
+	return pl_render(s, &v, &o, &port, &a, NULL);
+}
+
+static void expect(const char *what, int got, int want)
+{
+	int ok = got == want;
+	printf("%-44s %d (want %d) %s\n", what, got, want, ok ? "ok" : "FAIL");
+	if (ok)
+		passed++;
+	else
+		failed++;
+}
+
+int main(void)
+{
+	static const pl_vec3 pos[3] = { { -65536, 0, 0 }, { 65536, 0, 0 }, { 0, 65536, 0 } };
+	static const uint32_t fs[2] = { 0, 3 }, vi[3] = { 0, 1, 2 };
+	static const pl_mesh mesh = { pos, 3, NULL, 0, fs, vi, NULL, NULL, 0, 1 };
+	pl_object objs[2];
+	pl_scene mixed = fw_scene;
+
+	objs[0] = fw_scene.obj[0];
+	memset(&objs[1], 0, sizeof objs[1]);
+	objs[1].mesh = &mesh;
+	objs[1].id_base = fw_scene.obj[0].patches->n;
+	mixed.obj = objs;
+	mixed.nobj = 2;
+
+	expect("teapot, hybrid, rgb565 (kept)", render(&fw_scene, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_hybrid), 0);
+	expect("teapot, hybrid, gray4 (kept)", render(&fw_scene, PL_FMT_GRAY4, PL_DITHER_DEFAULT, &pl_method_hybrid), 0);
+	expect("teapot, hybrid, yuyv (left out)", render(&fw_scene, PL_FMT_YUYV, PL_DITHER_DEFAULT, &pl_method_hybrid),
+	       PL_ERR_UNSUPPORTED);
+	expect("teapot, hybrid, rgb888 (left out)", render(&fw_scene, PL_FMT_RGB888, PL_DITHER_NONE, &pl_method_hybrid),
+	       PL_ERR_UNSUPPORTED);
+	expect("teapot, hybrid, diffusion (left out)", render(&fw_scene, PL_FMT_RGB565, PL_DITHER_DIFFUSE, &pl_method_hybrid),
+	       PL_ERR_UNSUPPORTED);
+	expect("mixed scene, hybrid (meshes left out)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_hybrid),
+	       PL_ERR_UNSUPPORTED);
+	expect("mixed scene, pixel (meshes left out)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_pixel),
+	       PL_ERR_UNSUPPORTED);
+	expect("mixed scene, watkins (kept)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_watkins), 0);
+	printf("%d passed, %d failed\n", passed, failed);
+	return failed != 0;
+}
