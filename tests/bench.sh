@@ -46,6 +46,7 @@ for size in 320x240 640x480; do
   done
 done
 row teapot 320x240 watkins gouraud --dice 8 --aa 4
+row teapot 320x240 watkins phong --dice 8
 row teapot 320x240 catmull-newell exact
 for algo in watkins zbuffer warnock nns; do
   row tests/data/tri2000.obj 320x240 $algo gouraud
