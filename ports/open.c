@@ -136,6 +136,7 @@ int pl_port_open_spec(pl_port_dev *d, const char *spec, pl_order order, volatile
 		char dev[128], fld[32] = "";
 		const char *e, *colon;
 		pl_v4l2_config_default(&c);
+		c.stop = stop;
 		rest = spec + 5;
 		e = strchr(rest, ',');
 		colon = strchr(rest, ':');

@@ -40,6 +40,7 @@
 #ifndef PATCHLINE_V4L2_H
 #define PATCHLINE_V4L2_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "port.h"
@@ -71,6 +72,9 @@ typedef struct pl_v4l2_config {
 	pl_v4l2_std std;              /* default KEEP */
 	unsigned buffers;             /* 2..PL_V4L2_MAX_BUFFERS, default 3 */
 	int32_t timeout_ms;           /* bound of every buffer wait, default 1000 */
+	volatile sig_atomic_t *stop;  /* when set, a buffer wait a signal interrupts
+	                                 fails with PL_ERR_INTR; otherwise (and for
+	                                 NULL) the wait goes on to its bound */
 } pl_v4l2_config;
 
 typedef struct pl_v4l2 {
@@ -95,6 +99,7 @@ typedef struct pl_v4l2 {
 	int last_;                    /* the buffer queued last, -1 none */
 	int32_t timeout_ms_, field_rows_[2];
 	int field_i_;                 /* ALTERNATE: fields emitted in this frame */
+	volatile sig_atomic_t *stop_;
 } pl_v4l2;
 
 /* Defaults: no device, output kept, yuyv, driver's size, field NONE, standard kept,

@@ -11,6 +11,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
@@ -359,6 +360,7 @@ int pl_v4l2_open(pl_v4l2 *v, const pl_v4l2_config *c)
 	if ((unsigned)c->field > PL_V4L2_FIELD_ALTERNATE)
 		return fail(v, PL_ERR_ARG, "v4l2: bad field order %d", (int)c->field);
 	v->timeout_ms_ = c->timeout_ms > 0 ? c->timeout_ms : 1000;
+	v->stop_ = c->stop;
 	v->format = c->format;
 	v->field = c->field;
 
@@ -463,6 +465,13 @@ const uint8_t *pl_v4l2_last_buffer(const pl_v4l2 *v, size_t *len)
 
 /* ---- streaming ---------------------------------------------------------------------- */
 
+static long now_ms(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (long)t.tv_sec * 1000L + t.tv_nsec / 1000000L;
+}
+
 /* A buffer the port may write: a never-queued one, or one the driver gives back
 ** within the timeout. */
 static int acquire(pl_v4l2 *v)
@@ -470,6 +479,7 @@ static int acquire(pl_v4l2 *v)
 	struct v4l2_buffer b;
 	struct v4l2_plane pl;
 	unsigned i;
+	long deadline;
 
 	if (v->cur_ >= 0)
 		return 0;
@@ -478,9 +488,11 @@ static int acquire(pl_v4l2 *v)
 			v->cur_ = (int)i;
 			return 0;
 		}
+	deadline = now_ms() + v->timeout_ms_;
 	for (;;) {
 		struct pollfd p;
 		int r;
+		long left;
 		fill_buf(v, &b, &pl, 0);
 		if (xioctl(v->fd_, VIDIOC_DQBUF, &b) == 0)
 			break;
@@ -490,12 +502,17 @@ static int acquire(pl_v4l2 *v)
 		p.fd = v->fd_;
 		p.events = POLLOUT;
 		p.revents = 0;
-		r = poll(&p, 1, (int)v->timeout_ms_);
+		left = deadline - now_ms();
+		r = left > 0 ? poll(&p, 1, (int)left) : 0;
 		if (r == 0)
 			return fail(v, PL_ERR_TIMEOUT, "v4l2: no buffer came back from the driver within %d ms",
 			            (int)v->timeout_ms_);
-		if (r < 0 && errno == EINTR)
+		/* A signal: stop if the caller asked to, else wait out the same bound
+		** (a timer or SIGCHLD must not cost a frame). */
+		if (r < 0 && errno == EINTR && v->stop_ && *v->stop_)
 			return fail(v, PL_ERR_INTR, "v4l2: interrupted while waiting for a buffer");
+		if (r < 0 && errno == EINTR)
+			continue;
 		if (r < 0 || (p.revents & (POLLERR | POLLHUP | POLLNVAL)))
 			return fail(v, PL_ERR_DEVICE, "v4l2: the device reports an error while streaming%s",
 			            (p.revents & POLLHUP) ? " (hang-up: it went away)" : "");
