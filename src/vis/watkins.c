@@ -493,9 +493,15 @@ static int add_edge_h(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32
 		/* x at the centre of sub-row r0: x_top + (yc - y_top) dxt / dy with
 		** naa (yc - y_top) = dn exactly; dy > 0, |dn / naa * dxt| < 2^62 */
 		int64_t dn = (2 * (int64_t)r0 + 1) * (PL_Q16_ONE / 2) - (int64_t)w->naa * t->y;
-		int64_t q = dn / w->naa, r = dn % w->naa;
-		e->x = sat32((int64_t)t->x + (q * dxt + r * dxt / w->naa) / dy);
-		e->dx = sat32(dxt * PL_Q16_ONE / (dy * w->naa));
+		if (w->naa == 1) {
+			/* the same quotients without the sub-row split (q = dn, r = 0) */
+			e->x = sat32((int64_t)t->x + dn * dxt / dy);
+			e->dx = sat32(dxt * PL_Q16_ONE / dy);
+		} else {
+			int64_t q = dn / w->naa, r = dn % w->naa;
+			e->x = sat32((int64_t)t->x + (q * dxt + r * dxt / w->naa) / dy);
+			e->dx = sat32(dxt * PL_Q16_ONE / (dy * w->naa));
+		}
 	}
 	e->last = (uint16_t)r1;
 	e->f[0] = (uint16_t)s0;
@@ -585,8 +591,11 @@ static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *
 	for (k = 0; k < na; k++) {
 		/* Q30 per pixel = (cross term / det) * 16 */
 		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		ga[2 * k] = scaled_div(d1 * ey2 - d2 * ey1, det, 4, INT32_MAX);
-		ga[2 * k + 1] = scaled_div(ex1 * d2 - ex2 * d1, det, 4, INT32_MAX);
+		/* scaled_div(a, det, 4, INT32_MAX) in one division: |a| < 2^58, so a * 16
+		** fits, and trunc(16 q + 16 r / det) = 16 q + trunc(16 r / det) since both
+		** terms have the sign of a / det */
+		ga[2 * k] = clamp64((d1 * ey2 - d2 * ey1) * 16 / det, -INT32_MAX, INT32_MAX);
+		ga[2 * k + 1] = clamp64((ex1 * d2 - ex2 * d1) * 16 / det, -INT32_MAX, INT32_MAX);
 	}
 	{
 		unsigned s = na ? fit_shift(ga, 2 * na, 127) : 0;
