@@ -302,7 +302,7 @@ static int solve_end(psurf *ps, const ps_piece *pc, int64_t xc, int side, ps_pt 
 #endif
 	/* the prediction was off by more than 2^-6 pixels: order-1 Newton until it is
 	** within that, then the order-3 evaluation and its one step as above */
-	if (ps_solve_bits(ps, pc, xc, 1, side, 10, 6, p))
+	if (ps_solve_bits(ps, pc, xc, 1, side, 10, 6, 1, p))
 		return -1;
 	pl_fpatch_eval(&pc->fp, p->u, p->v, 3, &p->f);
 	p->order = 3;
@@ -696,9 +696,13 @@ static int end_from(psurf *ps, const ps_piece *pc, const ps_span *sp, int kind, 
 	} else {
 		pl_fpatch_eval(&pc->fp, u, v, 1, &p.f);
 		p.order = 1;
-		if (ps_walk_to(ps, pc, &p, xc, sp->side, 1))
+		if (ps_walk_to_bits(ps, pc, &p, xc, sp->side, 1, 6))
 			return -1;
 	}
+	/* (from an edge crossing, within about 2^-12 pixels: solve_end's order-3
+	** evaluation and its one Newton step finish it; next to a fold the normal
+	** turns too fast for that step's first-order carry, so the fold walk
+	** converges fully) */
 	return solve_end(ps, pc, xc, sp->side, &p, e);
 }
 

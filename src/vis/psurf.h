@@ -274,9 +274,10 @@ int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int
              int iters, ps_pt *p);
 /* The same, converged when the residual before a step is below 2^-bits pixels
 ** (the step is then taken: the result is within about 2^-2bits of the target;
-** ps_solve is bits = 14). */
+** ps_solve is bits = 14); evaluated != 0: p->f already holds the evaluation of
+** (p->u, p->v) to at least `order`. */
 int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
-                  int iters, unsigned bits, ps_pt *p);
+                  int iters, unsigned bits, int evaluated, ps_pt *p);
 
 /* Whether every pixel x0 .. x1 - 1 of the current row is behind a fragment
 ** already resolved (nearer than anything piece pc's control hull holds). */
@@ -296,6 +297,9 @@ int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int6
 /* Walks p (solved at p->x) to the pixel centre xc: first-order predictions of at
 ** most 16 pixels (halved on failure) and Newton. Returns 0 or -1. */
 int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order);
+/* The same, the last solve converged to 2^-bits pixels (see ps_solve_bits). */
+int ps_walk_to_bits(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order,
+                    unsigned bits);
 /* An exact point of the span at image x: solved from p (its start), with its
 ** unit normal and depth. Returns 0 or -1. */
 int ps_exact_point(psurf *ps, const ps_piece *pc, int64_t x, int side, ps_pt *p, pl_q30 n[3],

@@ -299,11 +299,11 @@ static inline pl_q30 clamp01(int64_t v)
 int ps_solve(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
              int iters, ps_pt *p)
 {
-	return ps_solve_bits(ps, pc, x, order, side, iters, 14, p);
+	return ps_solve_bits(ps, pc, x, order, side, iters, 14, 0, p);
 }
 
 int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order, int side,
-                  int iters, unsigned bits, ps_pt *p)
+                  int iters, unsigned bits, int evaluated, ps_pt *p)
 {
 	int it, last = 0;
 	pl_q30 pu = p->u, pv = p->v;
@@ -313,7 +313,8 @@ int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order
 		resid r;
 		int32_t du, dv;
 		int ok, near;
-		pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
+		if (it > 0 || !evaluated)
+			pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
 		if (side && it > 0 && ps_sign_s(&p->f) == -side) {
 #ifdef PS_DEBUG
 			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")) && (!getenv("PS_DBG_X") || x >> 16 == atoi(getenv("PS_DBG_X"))))
@@ -981,6 +982,12 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 ** image border). */
 int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order)
 {
+	return ps_walk_to_bits(ps, pc, p, xc, side, order, 14);
+}
+
+int ps_walk_to_bits(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, unsigned order,
+                    unsigned bits)
+{
 	int64_t maxstep = 16 * PL_Q16_ONE;
 	int guard;
 	for (guard = 0; guard < 200; guard++) {
@@ -999,7 +1006,7 @@ int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, un
 		dv = (int64_t)p->v + pl_fsar(dv * (tx - p->x), 16);
 		q.u = (pl_q30)(du < 0 ? 0 : du > PL_Q30_ONE ? PL_Q30_ONE : du);
 		q.v = (pl_q30)(dv < 0 ? 0 : dv > PL_Q30_ONE ? PL_Q30_ONE : dv);
-		if (ps_solve(ps, pc, tx, tx == xc ? order : 1, side, 8, &q) == 0) {
+		if (ps_solve_bits(ps, pc, tx, tx == xc ? order : 1, side, 8, tx == xc ? bits : 14, 0, &q) == 0) {
 			*p = q;
 			if (tx == xc)
 				return 0;
@@ -1010,7 +1017,7 @@ int ps_walk_to(psurf *ps, const ps_piece *pc, ps_pt *p, int64_t xc, int side, un
 		/* near a fold the prediction may overshoot far (x varies as a square
 		** root there): Newton from p itself */
 		q = *p;
-		if (ps_solve(ps, pc, tx, tx == xc ? order : 1, side, 8, &q) == 0) {
+		if (ps_solve_bits(ps, pc, tx, tx == xc ? order : 1, side, 8, tx == xc ? bits : 14, 0, &q) == 0) {
 			*p = q;
 			if (tx == xc)
 				return 0;
