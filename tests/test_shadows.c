@@ -473,10 +473,9 @@ static void test_every_method(void)
 			printf("  %-9s does not draw polygons: skipped\n", pl_method_name(m));
 			continue;
 		}
-		/* nns paints without depth tests; the depth it hands the shading stage is
-		** off on large faces (the floor), which misplaces the visible points:
-		** measured, not asserted (reported to its owner) */
-		need = m == &pl_method_nns ? 0 : 99.5;
+		/* nns paints without depth tests: the depth it hands the shading stage
+		** is the face plane's at the pixel's ray, so it must agree as well */
+		need = 99.5;
 		check_method(m, &pl_shadows_williams, &ld, "dir", 1, need);
 		check_method(m, &pl_shadows_volume, &ld, "dir", 1, need);
 	}

@@ -42,7 +42,7 @@ typedef struct cpiece {
 typedef struct cnw {
 	pl_frame *fr;
 	cpiece *pc;
-	uint32_t n, cap;
+	uint32_t n, cap, limit;      /* limit: the most pieces the arena bound holds */
 	uint32_t out_head, out_tail; /* display order */
 	pl_fragframe ff;
 	cpiece *stack;
@@ -52,7 +52,12 @@ typedef struct cnw {
 static int more(cnw *c)
 {
 	uint32_t add = c->cap ? c->cap : 256;
-	cpiece *m = pl_arena_array(c->fr->arena, add, sizeof *m);
+	cpiece *m;
+	if (add > c->limit - c->cap)
+		add = c->limit - c->cap;
+	if (!add)
+		return PL_ERR_NOMEM;
+	m = pl_arena_array(c->fr->arena, add, sizeof *m);
 	if (!m)
 		return PL_ERR_NOMEM;
 	if (!c->pc)
@@ -148,9 +153,11 @@ static int apart(const cpiece *a, const cpiece *b)
 #define PL_CNEWELL_SETTLE_PX 4
 #endif
 
-static int splittable(const cpiece *p)
+/* Past the limit of pieces (a close view of many patches) pairs keep the order
+** of their near ends, as pixel-sized ones do: the arena bound holds. */
+static int splittable(const cnw *c, const cpiece *p)
 {
-	return p->level < PL_CATMULL_MAX_DEPTH &&
+	return c->n + 3 <= c->limit && p->level < PL_CATMULL_MAX_DEPTH &&
 	       (p->flat || p->bx1 - p->bx0 > 256 * PL_CNEWELL_SETTLE_PX ||
 	        p->by1 - p->by0 > 256 * PL_CNEWELL_SETTLE_PX);
 }
@@ -207,8 +214,8 @@ static int order(cnw *c)
 				break;                          /* behind P's far end: the rest too */
 			if (Q->id == P->id || apart(P, Q))
 				continue;
-			sp = splittable(P);
-			sq = splittable(Q);
+			sp = splittable(c, P);
+			sq = splittable(c, Q);
 			if (!sp && !sq)
 				continue;                       /* pixel-sized: keep the near-end order */
 			if (sp) {
@@ -217,7 +224,7 @@ static int order(cnw *c)
 				if ((err = split_piece(c, &head, pi)))
 					return err;
 			}
-			if (sq) {
+			if (sq && c->n + 3 <= c->limit) {
 				/* Q is near the head: unlink it by walking there */
 				uint32_t *link = &head;
 				while (*link && *link != q)
@@ -371,6 +378,20 @@ static int cn_draw(void *ctx)
 	return 0;
 }
 
+/* Pieces the arena bound holds: 8 MiB of them, or the patches themselves when
+** there are more. */
+static uint32_t piece_limit(const pl_frame *fr)
+{
+	size_t n = ((size_t)1 << 23) / sizeof(cpiece), p = 0;
+	uint32_t k;
+	for (k = 0; k < fr->scene->nobj; k++)
+		if (fr->scene->obj[k].patches)
+			p += fr->scene->obj[k].patches->n;
+	if (n < p)
+		n = p;
+	return n > UINT32_MAX / 2 ? UINT32_MAX / 2 : (uint32_t)n;
+}
+
 static int cn_render(pl_frame *fr)
 {
 	cnw c;
@@ -378,6 +399,7 @@ static int cn_render(pl_frame *fr)
 	int err, a, b;
 	memset(&c, 0, sizeof c);
 	c.fr = fr;
+	c.limit = piece_limit(fr);
 	if ((err = pl_fragframe_alloc(fr, &c.ff)))
 		return err;
 	if (!(c.stack = pl_arena_array(fr->arena, STACK_MAX, sizeof *c.stack)))
@@ -412,8 +434,9 @@ static int cn_render(pl_frame *fr)
 
 static size_t cn_arena_bytes(const pl_frame *fr)
 {
+	/* the pieces, grown in parts as subdivision needs them, up to the limit */
 	return pl_fragframe_bytes(fr) + STACK_MAX * sizeof(cpiece) + (fr->opts->aa > 1 ? pl_ss_bytes(fr) : 0) +
-	       ((size_t)1 << 23);   /* pieces and order: grown as subdivision needs */
+	       (size_t)piece_limit(fr) * sizeof(cpiece) + 4 * PL_ARENA_ALIGN;
 }
 
 const pl_method pl_method_catmull_newell = {

@@ -448,12 +448,41 @@ static inline int16_t q15(int64_t v)
 	return (int16_t)(r > 32767 ? 32767 : r < -32767 ? -32767 : r);
 }
 
+/* Window depth of the face plane where the ray through pixel (x, y)'s centre
+** meets it: on the ray e = w ((ix - cx) / f, -(iy - cy) / f, -1), and
+** n . e + d = 0 gives w = -d f / (n_x (ix - cx) - n_y (iy - cy) - n_z f), the
+** same depth function as the vertices then. Exact to about 2^-30 relative in w;
+** a screen-space plane through three projected depths cannot be trusted on large
+** faces (its slopes saturate near the near plane, and the depth is so nonlinear
+** in w there that small errors misplace the visible point by units). Falls back
+** to the screen plane for a ray (numerically) parallel to the face. */
+static int64_t face_depth(const pl_frame *fr, const ntri *t, int32_t x, int32_t y)
+{
+	const pl_camera *c = &fr->cam;
+	int64_t ix = (int64_t)x * PL_Q16_ONE + PL_Q16_ONE / 2 - c->cx;
+	int64_t iy = (int64_t)y * PL_Q16_ONE + PL_Q16_ONE / 2 - c->cy;
+	/* n Q24, offsets < 2^31 (Q16): each product < 2^55, the sum < 2^57 (Q40) */
+	int64_t num = t->n[0] * ix - t->n[1] * iy - t->n[2] * c->focal, d = t->d, w;
+	unsigned sh = 0;
+	while (d >= ((int64_t)1 << 31) || d <= -((int64_t)1 << 31)) {
+		d = pl_asr64(d, 1);
+		sh++;
+	}
+	num = pl_rshr64(num, sh);
+	if (num == 0)
+		return pl_asr64(plane_at(t, 0, x, y), 8);
+	w = pl_div64_round(-d * c->focal, num, NULL);    /* |d f| < 2^62 */
+	if (w <= 0 || w > INT32_MAX)
+		return pl_asr64(plane_at(t, 0, x, y), 8);
+	return (int64_t)pl_camera_depth(c, (pl_q16)w);
+}
+
 static void paint_pixel(nns *s, const ntri *t, int32_t x, int32_t y)
 {
 	pl_frame *fr = s->fr;
 	pl_fragline *fl = &s->ff.row[y];
 	const pl_material *m = &fr->scene->mat[t->ti.mat];
-	int64_t z = pl_asr64(plane_at(t, 0, x, y), 8);
+	int64_t z = face_depth(fr, t, x, y);
 	pl_c15 c[3];
 	int16_t n16[3] = { 0, 0, 0 };
 	int k;

@@ -169,6 +169,7 @@ typedef struct wk {
 	void *sink_ctx;
 	uint32_t tris;              /* Warnock: the band's triangles (list) */
 	int32_t band_lo;            /* Warnock: first row of the band */
+	int emitted;                /* Warnock: a line has gone out */
 	int32_t row;                /* sub-row being scanned (aa per row; = the row when aa is 1) */
 	int32_t prow;               /* the row (of the image) it belongs to */
 	int32_t naa;                /* sub-rows per row: opts->aa */
@@ -2724,85 +2725,121 @@ out:
 	return err;
 }
 
-static int warnock_pass(wk *w, int pass, uint16_t *buf, int32_t K)
+/* A band's faces must all fit in the pool at once (15-bit handles: 256 KiB),
+** which a finely diced scene in a tall band does not (the teapot at dice 16 in
+** one whole-frame window: 16,384 triangles). Nothing of a band goes out before
+** its windows are resolved, so when it fails the pass starts over from that
+** band with bands of half the rows (*K, kept for the rest of the frame): the
+** pool is emptied, and entering again skips every triangle that ended before
+** the band. The picture is the same (windows end at pixel centres either way).
+** A patch enters all its cells at once, so even one row can fail; then the
+** error stands. */
+static int warnock_band(wk *w, uint16_t *buf, int32_t b0, int32_t K, int32_t nrows);
+
+static int warnock_pass(wk *w, int pass, uint16_t *buf, int32_t *Kp)
 {
 	pl_frame *fr = w->fr;
-	int32_t nrows, b0, W = fr->width;
-	int err;
+	int32_t nrows, b0, K = *Kp;
+	int err = 0;
 	pl_yscan_pass(&w->ys, pass);
 	pl_pool_reset(&w->pool);
 	w->patches = 0;
 	w->tris = 0;
 	nrows = (fr->height - w->ys.first + w->ys.step - 1) / w->ys.step;
 	for (b0 = 0; b0 < nrows; b0 += K) {
-		wband b;
-		uint32_t a, e, k, h, prev, n = 0;
-		uint16_t *list;
-		int32_t i, ylast;
-		size_t mark;
-		b.buf = buf;
-		b.rows = nrows - b0 < K ? nrows - b0 : K;
-		b.first = w->ys.first;
-		b.step = w->ys.step;
-		b.b0 = b0;
-		w->band_lo = b.first + b.step * b0;
-		ylast = b.first + b.step * (b0 + b.rows - 1);
-		/* retire the triangles that ended before the band */
-		for (prev = 0, h = w->tris; h;) {
-			wtri *t = pl_pool_ptr(&w->pool, h);
-			uint32_t nx = t->next;
-			if (t->last < w->band_lo) {
-				if (prev)
-					((wtri *)pl_pool_ptr(&w->pool, prev))->next = (uint16_t)nx;
-				else
-					w->tris = nx;
-				free_face_ref(w, t->face);
-				pl_pool_free(&w->pool, h, sizeof(wtri));
-			} else {
-				prev = h;
-			}
-			h = nx;
+		if (err == PL_ERR_NOMEM) {
+			if (K <= 1)
+				return err;   /* one row does not fit */
+			K = (K + 1) / 2;
+			*Kp = K;
+			pl_yscan_pass(&w->ys, pass);
+			pl_pool_reset(&w->pool);
+			w->patches = 0;
+			w->tris = 0;
 		}
-		/* enter what starts by the band's last row */
-		w->row = w->prow = ylast;
-		pl_yscan_entering(&w->ys, ylast, &a, &e);
-		for (k = a; k < e; k++) {
-			uint32_t o, i2;
-			prim_locate(w, w->ys.order[k], &o, &i2);
-			err = IS_MESH(w, o) ? enter_face(w, o, i2) : enter_patch(w, o, i2);
-			if (err)
-				return err;
-		}
-		if ((err = patches_row(w)))
+		w->emitted = 0;
+		err = warnock_band(w, buf, b0, K, nrows);
+		if (err == PL_ERR_NOMEM && !w->emitted)
+			b0 -= K;        /* the same band again, smaller */
+		else if (err)
 			return err;
-		mark = pl_arena_mark(fr->arena);
-		for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
-			n++;
-		if (!(list = pl_arena_array(fr->arena, n ? n : 1, sizeof *list)))
-			return PL_ERR_NOMEM;
-		n = 0;
-		for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
-			list[n++] = (uint16_t)h;
-		err = window(w, &b, 0, 0, W, b.rows, list, n);
-		pl_arena_release(fr->arena, mark);
+	}
+	return err;
+}
+
+static int warnock_band(wk *w, uint16_t *buf, int32_t b0, int32_t K, int32_t nrows)
+{
+	pl_frame *fr = w->fr;
+	int32_t W = fr->width;
+	int err;
+	wband b;
+	uint32_t a, e, k, h, prev, n = 0;
+	uint16_t *list;
+	int32_t i, ylast;
+	size_t mark;
+	b.buf = buf;
+	b.rows = nrows - b0 < K ? nrows - b0 : K;
+	b.first = w->ys.first;
+	b.step = w->ys.step;
+	b.b0 = b0;
+	w->band_lo = b.first + b.step * b0;
+	ylast = b.first + b.step * (b0 + b.rows - 1);
+	/* retire the triangles that ended before the band */
+	for (prev = 0, h = w->tris; h;) {
+		wtri *t = pl_pool_ptr(&w->pool, h);
+		uint32_t nx = t->next;
+		if (t->last < w->band_lo) {
+			if (prev)
+				((wtri *)pl_pool_ptr(&w->pool, prev))->next = (uint16_t)nx;
+			else
+				w->tris = nx;
+			free_face_ref(w, t->face);
+			pl_pool_free(&w->pool, h, sizeof(wtri));
+		} else {
+			prev = h;
+		}
+		h = nx;
+	}
+	/* enter what starts by the band's last row */
+	w->row = w->prow = ylast;
+	pl_yscan_entering(&w->ys, ylast, &a, &e);
+	for (k = a; k < e; k++) {
+		uint32_t o, i2;
+		prim_locate(w, w->ys.order[k], &o, &i2);
+		err = IS_MESH(w, o) ? enter_face(w, o, i2) : enter_patch(w, o, i2);
 		if (err)
 			return err;
-		for (i = 0; i < b.rows; i++) {
-			int32_t y = b.first + b.step * (b0 + i), x = 0;
-			const uint16_t *r = buf + (size_t)i * (size_t)W;
-			w->row = w->prow = y;
-			pl_line_begin(fr, y);
-			while (x < W) {
-				int32_t x1 = x + 1;
-				while (x1 < W && r[x1] == r[x])
-					x1++;
-				if (r[x])
-					emit(w, r[x], x, x1);
-				x = x1;
-			}
-			if ((err = pl_line_end(fr)))
-				return err;
+	}
+	if ((err = patches_row(w)))
+		return err;
+	mark = pl_arena_mark(fr->arena);
+	for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
+		n++;
+	if (!(list = pl_arena_array(fr->arena, n ? n : 1, sizeof *list)))
+		return PL_ERR_NOMEM;
+	n = 0;
+	for (h = w->tris; h; h = ((wtri *)pl_pool_ptr(&w->pool, h))->next)
+		list[n++] = (uint16_t)h;
+	err = window(w, &b, 0, 0, W, b.rows, list, n);
+	pl_arena_release(fr->arena, mark);
+	if (err)
+		return err;
+	for (i = 0; i < b.rows; i++) {
+		int32_t y = b.first + b.step * (b0 + i), x = 0;
+		const uint16_t *r = buf + (size_t)i * (size_t)W;
+		w->row = w->prow = y;
+		w->emitted = 1;
+		pl_line_begin(fr, y);
+		while (x < W) {
+			int32_t x1 = x + 1;
+			while (x1 < W && r[x1] == r[x])
+				x1++;
+			if (r[x])
+				emit(w, r[x], x, x1);
+			x = x1;
 		}
+		if ((err = pl_line_end(fr)))
+			return err;
 	}
 	return 0;
 }
@@ -2836,7 +2873,7 @@ static int warnock_render(pl_frame *fr)
 		fr->stats->framebuffer += (size_t)K * (size_t)fr->width * sizeof *buf;
 	pl_pool_init(&w.pool, fr->arena);
 	for (p = 0; p < w.ys.npasses; p++)
-		if ((err = warnock_pass(&w, p, buf, K)))
+		if ((err = warnock_pass(&w, p, buf, &K)))
 			return err;
 	return 0;
 }
