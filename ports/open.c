@@ -52,9 +52,11 @@ static int split(const char *s, kv *items, int max)
 	return n;
 }
 
+/* The caller names the spec ("--port SPEC: " + msg), as it does for device errors. */
 static int bad(pl_port_dev *d, const char *what, const char *spec)
 {
-	snprintf(d->msg, sizeof d->msg, "--port %s: %s", spec, what);
+	(void)spec;
+	snprintf(d->msg, sizeof d->msg, "%s", what);
 	return PL_ERR_ARG;
 }
 

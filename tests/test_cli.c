@@ -441,13 +441,44 @@ static void test_bad_options(void)
 	}
 }
 
+/* --port with a device that is not there: exit 1, one line naming the spec and
+** the device, nothing written (not even -o). The devices themselves are tested
+** against the kernel's drivers by make vm-test. */
+static void test_port_errors(void)
+{
+	static const struct { const char *spec, *says; } cases[] = {
+		{ "fbdev:%T/nofb", "nofb: No such file" },
+		{ "fbdev:/dev/null", "FBIOGET_VSCREENINFO" },
+		{ "v4l2:%T/nodev", "nodev: No such file" },
+		{ "spi:st7789,dev=%T/nospi,dc=0", "nospi: No such file" },
+		{ "spi:st7789,dev=%T/nospi", "dc=LINE is required" },
+		{ "fbdev,rotate=45x", "rotate=DEG" },
+		{ "v4l2:%T/nodev:sideways", "unknown field order" },
+		{ "gud:12345", "VID:PID" },
+		{ "nonsense", "unknown port" },
+	};
+	size_t i;
+	for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		char args[512];
+		int rc;
+		remove(tmp("p.ppm"));
+		snprintf(args, sizeof args, "teapot --size 32x24 --port %s -o %%T/p.ppm", cases[i].spec);
+		rc = run(args);
+		CHECK_MSG(rc == 1, "--port %s: exit %d", cases[i].spec, rc);
+		CHECK_MSG(lines(err_text) == 1 && strncmp(err_text, "plrender: --port ", 17) == 0 &&
+		          strstr(err_text, cases[i].says) && strstr(err_text + 17, "--port") == NULL,
+		          "--port %s: stderr '%s' (wants one line with '%s')", cases[i].spec, err_text, cases[i].says);
+		CHECK_MSG(access(tmp("p.ppm"), F_OK) != 0, "--port %s: -o written after the port failed", cases[i].spec);
+	}
+}
+
 static void cleanup(void)
 {
 	static const char *const names[] = {
 		"stdout.txt", "stderr.txt", "a.pgm", "n.ppm", "o.ppm", "s.pgm", "b1.pgm", "b2.pgm",
 		"teapot.cpt", "c1.pgm", "c2.pgm", "mm.bpt", "w1.pgm", "w2.pgm", "w3.pgm", "w4.pgm",
 		"cube.pgm", "cube.png", "m.pgm", "r.ppm", "i.ppm", "ib.ppm", "f.ppm", "f.png", "z.pgm",
-		"cm.pgm", "l.ppm", "x.gif"
+		"cm.pgm", "l.ppm", "x.gif", "p.ppm"
 	};
 	size_t i;
 	for (i = 0; i < sizeof names / sizeof names[0]; i++)
@@ -480,6 +511,7 @@ int main(void)
 	RUN(test_builtin_fresh);
 	RUN(test_progress);
 	RUN(test_bad_options);
+	RUN(test_port_errors);
 	RUN(test_contract);
 	RUN(test_stats);
 	RUN(test_builtin_is_file);

@@ -10,21 +10,6 @@
 #define VM_PRINTF(a, b) __attribute__((format(printf, a, b)))
 #else
 #define VM_PRINTF(a, b)
-/* Child programs (fbdemo, plrender): stdout and stderr go to one pipe, read
-** into out (n bytes, NUL-terminated). vm_child_wait() sends SIGTERM term_ms
-** (> 0) after `after` appeared in the output (NULL: after the start) and SIGKILL
-** limit_ms (> 0) after the start, so a hung child cannot hang the test. Both
-** return the exit status, -1 if it did not exit normally or did not start. */
-typedef struct vm_child { int pid, fd, termed; size_t got; long t0, seen; } vm_child;
-int vm_spawn(vm_child *c, const char *const *argv);
-/* The same as user and group uid (>= 0), e.g. 65534 (nobody): no permission. */
-int vm_spawn_as(vm_child *c, const char *const *argv, int uid);
-/* plrender (/plvm/plrender) as nobody with --port spec: a check that it fails
-** with status 1 and says the permission is missing. */
-void vm_port_no_permission(const char *spec);
-int vm_child_wait(vm_child *c, const char *after, long term_ms, long limit_ms, char *out, size_t n);
-int vm_run(const char *const *argv, const char *after, long term_ms, long limit_ms, char *out, size_t n);
-
 #endif
 
 /* Opens the link (idempotent). */
