@@ -1227,8 +1227,13 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			db[c] = pl_rshr64(wm[4] * C[0][c] + wm[5] * C[1][c] + wm[6] * C[2][c] + wm[7] * C[3][c], 14);
 		}
 		e = pl_vec3_make(pos[0], pos[1], pos[2]);
-		st[0] = pl_dice_param(ps->dir ? m : k, n);
-		st[1] = pl_dice_param(ps->dir ? k : m, n);
+		/* (s, t) only where a vertex carries them */
+		if (attr_kind(fi.mode, 1) == AT_ST) {
+			st[0] = pl_dice_param(ps->dir ? m : k, n);
+			st[1] = pl_dice_param(ps->dir ? k : m, n);
+		} else {
+			st[0] = st[1] = 0;
+		}
 		{
 			/* normal = dQ/ds x dQ/dt; dir 0: across = s, along = t */
 			const int64_t *ds = ps->dir ? db : da, *dt = ps->dir ? da : db;
