@@ -450,6 +450,67 @@ static void test_extremes(void)
 	CHECK_EQ(ok, n);
 }
 
+/* A point light inside the scene's bounding sphere, low between the teapot and
+** the floor: the scene lies all around it (the floor below and to every side,
+** the teapot's shadow thrown across the floor away from it), so no single view
+** holds it and Williams needs its cube of six views. The exact states must
+** cover floor pixels in several of the six directions for the test to mean
+** something: counted and asserted. */
+static void test_point_inside(void)
+{
+	tlight lp;
+	double c[3], r2 = 0;
+	int i, k, dirs[6] = { 0, 0, 0, 0, 0, 0 }, ndirs = 0;
+	signed char *st;
+	double *cosv;
+	pl_vec3 lo, hi;
+	static const double eye[3] = { -7, 6, 6 }, at[3] = { 0, 0, 0.5 };
+	static const double eye0[3] = { 6, -9, 6 }, at0[3] = { 0, 0, 1 };
+	CHECK(make_light(&lp, PL_LIGHT_POINT, 2.0, -1.0, 0.6) == 0);
+	/* seen from behind the teapot, where its shadow falls */
+	CHECK(set_view(eye, at) == 0);
+	/* inside the sphere the core uses (bounds' half diagonal) */
+	pl_scene_bounds(&S.fs.scene, &lo, &hi);
+	c[0] = (lo.x + hi.x) / 131072.0;
+	c[1] = (lo.y + hi.y) / 131072.0;
+	c[2] = (lo.z + hi.z) / 131072.0;
+	r2 = ((hi.x - lo.x) * (hi.x - lo.x) + (double)(hi.y - lo.y) * (hi.y - lo.y) +
+	      (double)(hi.z - lo.z) * (hi.z - lo.z)) / 4.0 / 65536.0 / 65536.0;
+	CHECK(pow(lp.wd[0] - c[0], 2) + pow(lp.wd[1] - c[1], 2) + pow(lp.wd[2] - c[2], 2) < r2);
+	if (cached_states(&lp, &st, &cosv) == 0) {
+		for (i = 0; i < W * H; i++) {
+			const rc_hit *h = &S.ri.px[i];
+			double d[3], m = 0;
+			int a = 0;
+			if (st[i] != 1)
+				continue;
+			for (k = 0; k < 3; k++) {
+				d[k] = h->p[k] - lp.wd[k];
+				if (fabs(d[k]) > m) {
+					m = fabs(d[k]);
+					a = k;
+				}
+			}
+			dirs[2 * a + (d[a] < 0)]++;
+		}
+		for (k = 0; k < 6; k++)
+			ndirs += dirs[k] > 500;
+		printf("  lit pixels by cube direction (+x -x +y -y +z -z): %d %d %d %d %d %d\n", dirs[0],
+		       dirs[1], dirs[2], dirs[3], dirs[4], dirs[5]);
+		CHECK_MSG(ndirs >= 4, "the light sees the scene in %d directions only", ndirs);
+	}
+	check_method(&pl_method_zbuffer, &pl_shadows_williams, &lp, "point inside", 1, 99.5);
+	check_method(&pl_method_watkins, &pl_shadows_williams, &lp, "point inside", 3, 99.5);
+	check_method(&pl_method_zbuffer, &pl_shadows_volume, &lp, "point inside", 1, 99.5);
+	check_method(&pl_method_nns, &pl_shadows_williams, &lp, "point inside", 1, 99.5);
+	CHECK(set_view(eye0, at0) == 0);
+	/* inside the teapot's body: the whole floor lies in its shadow, below the
+	** light, where a single view towards the scene's centre (above) cannot look */
+	CHECK(make_light(&lp, PL_LIGHT_POINT, 0, 0, 1.0) == 0);
+	check_method(&pl_method_zbuffer, &pl_shadows_williams, &lp, "in the teapot", 1, 99.5);
+	check_method(&pl_method_watkins, &pl_shadows_williams, &lp, "in the teapot", 3, 99.5);
+}
+
 /* Every other method of the build (pl_method_at()) that draws this scene: the
 ** shadow kinds work through the shared shading stage, so each must agree too. */
 static void test_every_method(void)
@@ -532,6 +593,7 @@ int main(void)
 		RUN(test_volume);
 		RUN(test_eye_in_shadow);
 		RUN(test_extremes);
+		RUN(test_point_inside);
 		RUN(test_every_method);
 		RUN(test_raytrace_shadow_rays);
 	}

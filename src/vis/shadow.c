@@ -15,8 +15,12 @@
 **   - a point light gets a perspective view from the light towards C whose cone
 **     just holds the sphere (focal = min(W, H) / 2 * sqrt(d^2 - R^2) / R), near
 **     and far planes around it. A point light inside (or within 5 % of) the
-**     sphere cannot see the scene in one view: its view is a 120-degree cone
-**     towards C and points outside that cone count as lit.
+**     sphere cannot see the scene in one view: it gets a cube of six views
+**     along +-x, +-y, +-z of working space, each W x H (so six times the
+**     memory), a little wider than 90 degrees (focal = min(W, H) / 2 minus the
+**     filter's half width and 2 texels), and a point is looked up in the view
+**     of its largest component from the light: it projects at least N / 2 + 2
+**     texels inside that view, so the filter never reads past its edge.
 ** The visible point of a pixel (pl_camera_unproject() of its centre and depth,
 ** done by the pipeline) goes into the light's view by one fixed rotation and
 ** translation (eye space -> light view, composed at init), and is shadowed for
@@ -40,11 +44,15 @@
 */
 #include "vis.h"
 
+#define CUBE 6
+
 typedef struct lview {
 	int active;              /* 0: the light always lit (no view) */
-	pl_depthview dv;
-	pl_q30 m[3][3];          /* frame eye space -> light view: q = m e + t */
-	pl_vec3 t;
+	int nview;               /* 1, or CUBE: views along +x, -x, +y, -y, +z, -z */
+	pl_depthview dv[CUBE];
+	pl_q30 m[CUBE][3][3];    /* frame eye space -> light view: q = m e + t */
+	pl_vec3 t[CUBE];
+	int64_t off[3];          /* cube: eye - light, working space */
 } lview;
 
 typedef struct williams {
@@ -117,6 +125,72 @@ static pl_vec3 up_for(pl_nvec3 d)
 	return pl_vec3_make(PL_Q16_ONE, 0, 0);
 }
 
+/* Views light i needs: 1, or CUBE for a point light inside (or within 5 % of)
+** the scene's sphere (centre c, radius r). */
+static int light_views(const pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r)
+{
+	pl_vec3 lp, d;
+	int64_t dist;
+	if (fr->shader.kind[i] == PL_LIGHT_DIR)
+		return 1;
+	lp = pl_camera_from_eye(&fr->cam, fr->shader.pos[i]);
+	d = pl_vec3_sub(c, lp);
+	dist = (int64_t)pl_isqrt64((uint64_t)pl_vec3_dot64(d, d));
+	return dist * 20 > (int64_t)r * 21 ? 1 : CUBE;
+}
+
+/* frame eye space -> view v of lv: m = rot_l rot^T, t = rot_l (eye - eye_l) */
+static int compose(const pl_frame *fr, lview *lv, int v)
+{
+	const pl_depthview *dv = &lv->dv[v];
+	int a, b;
+	for (a = 0; a < 3; a++)
+		for (b = 0; b < 3; b++) {
+			int64_t q[3];
+			q[0] = (int64_t)dv->cam.rot[a][0] * fr->cam.rot[b][0];
+			q[1] = (int64_t)dv->cam.rot[a][1] * fr->cam.rot[b][1];
+			q[2] = (int64_t)dv->cam.rot[a][2] * fr->cam.rot[b][2];
+			lv->m[v][a][b] = pl_sumshr_sat(q, 3, 30, NULL);
+		}
+	return pl_camera_to_eye(&dv->cam, fr->cam.eye, &lv->t[v]) ? PL_ERR_RANGE : 0;
+}
+
+/* The six views of a point light at lp inside the scene's sphere (see the top). */
+static int cube_views(pl_frame *fr, pl_vec3 lp, pl_vec3 c, pl_q16 r, int32_t w, int32_t h,
+                      lview *lv)
+{
+	pl_vec3 d = pl_vec3_sub(c, lp);
+	int64_t dist = (int64_t)pl_isqrt64((uint64_t)pl_vec3_dot64(d, d));
+	int64_t n = r / 256 > 1 ? r / 256 : 1, f = dist + r + r / 64;
+	int32_t mn = w < h ? w : h, margin = (int32_t)(fr->opts->pcf > 1 ? fr->opts->pcf : 1) / 2 + 2;
+	int v, err;
+	if (f > INT32_MAX)
+		return PL_ERR_RANGE;
+	if (mn / 2 - margin < 1)
+		return PL_ERR_ARG;            /* a map too small for its filter */
+	for (v = 0; v < CUBE; v++) {
+		pl_depthview *dv = &lv->dv[v];
+		int32_t ax[3] = { 0, 0, 0 };
+		pl_vec3 at, up;
+		ax[v / 2] = v & 1 ? -PL_Q16_ONE : PL_Q16_ONE;
+		at = pl_vec3_make(pl_sat32((int64_t)lp.x + ax[0], NULL), pl_sat32((int64_t)lp.y + ax[1], NULL),
+		                  pl_sat32((int64_t)lp.z + ax[2], NULL));
+		up = v / 2 == 2 ? pl_vec3_make(0, PL_Q16_ONE, 0) : pl_vec3_make(0, 0, PL_Q16_ONE);
+		if ((err = pl_camera_init(&dv->cam, lp, at, up, 90 * PL_Q16_ONE, w, h, (pl_q16)n, (pl_q16)f)))
+			return err;
+		dv->cam.focal = (mn / 2 - margin) * PL_Q16_ONE;
+		if ((err = compose(fr, lv, v)))
+			return err;
+	}
+	/* eye - light: the lookup's offset from the light in working space */
+	lv->off[0] = (int64_t)fr->cam.eye.x - lp.x;
+	lv->off[1] = (int64_t)fr->cam.eye.y - lp.y;
+	lv->off[2] = (int64_t)fr->cam.eye.z - lp.z;
+	lv->nview = CUBE;
+	lv->active = 1;
+	return 0;
+}
+
 /* The view of light i (shader's eye-space light, turned back into working
 ** space). Returns 0 or an error; lv->active stays 0 for a light that needs no
 ** view. */
@@ -124,10 +198,13 @@ static int light_view(pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r, int32_t w, 
                       lview *lv)
 {
 	const pl_shader *sh = &fr->shader;
-	pl_depthview *dv = &lv->dv;
+	pl_depthview *dv = &lv->dv[0];
 	int32_t mn = w < h ? w : h;
-	int err, a, b;
+	int err;
 	memset(lv, 0, sizeof *lv);
+	lv->nview = 1;
+	if (light_views(fr, i, c, r) == CUBE)
+		return cube_views(fr, pl_camera_from_eye(&fr->cam, sh->pos[i]), c, r, w, h, lv);
 	if (sh->kind[i] == PL_LIGHT_DIR) {
 		/* orthographic along the light, eye 2R from the centre: w in [R, 3R] */
 		pl_nvec3 l = pl_camera_dir_from_eye(&fr->cam, sh->dir[i]);
@@ -154,14 +231,11 @@ static int light_view(pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r, int32_t w, 
 		f = dist + r + r / 64;
 		if (f > INT32_MAX)
 			return PL_ERR_RANGE;      /* (dist < 2^31 from here on) */
-		if (dist * 20 > (int64_t)r * 21) {
-			/* the cone around the sphere: tan(half angle) = R / sqrt(d^2 - R^2) */
+		{
+			/* outside the sphere: the cone around it, tan(half angle) = R / sqrt(d^2 - R^2) */
 			int64_t s = (int64_t)pl_isqrt64((uint64_t)(dist * dist - (int64_t)r * r));
 			focal = ((int64_t)mn * s * (PL_Q16_ONE / 2)) / r;
 			n = dist - r - r / 64;
-		} else {
-			focal = (int64_t)mn * 18919;        /* min / 2 / tan 60 degrees, Q16 */
-			n = r / 256 > 1 ? r / 256 : 1;
 		}
 		/* keep n f / (f - n) well inside the depth mapping's range */
 		if (n > f / 2 && n * f / (f - n) > 16384 * (int64_t)PL_Q16_ONE)
@@ -177,17 +251,8 @@ static int light_view(pl_frame *fr, unsigned i, pl_vec3 c, pl_q16 r, int32_t w, 
 			return err;
 		dv->cam.focal = (pl_q16)focal;
 	}
-	/* frame eye space -> light view: m = rot_l rot^T, t = rot_l (eye - eye_l) */
-	for (a = 0; a < 3; a++)
-		for (b = 0; b < 3; b++) {
-			int64_t q[3];
-			q[0] = (int64_t)dv->cam.rot[a][0] * fr->cam.rot[b][0];
-			q[1] = (int64_t)dv->cam.rot[a][1] * fr->cam.rot[b][1];
-			q[2] = (int64_t)dv->cam.rot[a][2] * fr->cam.rot[b][2];
-			lv->m[a][b] = pl_sumshr_sat(q, 3, 30, NULL);
-		}
-	if (pl_camera_to_eye(&dv->cam, fr->cam.eye, &lv->t))
-		return PL_ERR_RANGE;
+	if ((err = compose(fr, lv, 0)))
+		return err;
 	lv->active = 1;
 	return 0;
 }
@@ -215,10 +280,10 @@ static void williams_vis(const pl_shadow *shw, const pl_frame *fr, int32_t x, in
 	(void)d;
 	for (i = 0; i < sh->n; i++) {
 		const lview *lv = &wl->lv[i];
-		const pl_depthview *dv = &lv->dv;
+		const pl_depthview *dv;
 		pl_nvec3 l;
 		int64_t q[3], w, ix, iy, bias, texel;
-		int32_t cos_t, k, tx0, ty0, tx, ty, lit = 0, N = wl->pcf;
+		int32_t cos_t, k, tx0, ty0, tx, ty, lit = 0, N = wl->pcf, v = 0;
 		pl_depth dp;
 		vis[i] = PL_Q30_ONE;
 		if (!lv->active)
@@ -232,10 +297,23 @@ static void williams_vis(const pl_shadow *shw, const pl_frame *fr, int32_t x, in
 			vis[i] = 0;       /* faces away: eq. 3.4 has no terms for this light */
 			continue;
 		}
+		if (lv->nview == CUBE) {
+			/* the view of the largest component of p - light (working space) */
+			int64_t a[3];
+			const pl_camera *c = &fr->cam;
+			for (k = 0; k < 3; k++)
+				a[k] = pl_rshr64((int64_t)c->rot[0][k] * p.x + (int64_t)c->rot[1][k] * p.y +
+				                 (int64_t)c->rot[2][k] * p.z, 30) + lv->off[k];
+			for (k = 1; k < 3; k++)
+				if ((a[k] < 0 ? -a[k] : a[k]) > (a[v / 2] < 0 ? -a[v / 2] : a[v / 2]))
+					v = 2 * k;
+			v += a[v / 2] < 0;
+		}
+		dv = &lv->dv[v];
 		for (k = 0; k < 3; k++)
-			q[k] = pl_rshr64((int64_t)lv->m[k][0] * p.x + (int64_t)lv->m[k][1] * p.y +
-			                 (int64_t)lv->m[k][2] * p.z, 30) +
-			       (k == 0 ? lv->t.x : k == 1 ? lv->t.y : lv->t.z);
+			q[k] = pl_rshr64((int64_t)lv->m[v][k][0] * p.x + (int64_t)lv->m[v][k][1] * p.y +
+			                 (int64_t)lv->m[v][k][2] * p.z, 30) +
+			       (k == 0 ? lv->t[v].x : k == 1 ? lv->t[v].y : lv->t[v].z);
 		w = -q[2];
 		if (q[0] <= -((int64_t)1 << 31) || q[0] >= ((int64_t)1 << 31) ||
 		    q[1] <= -((int64_t)1 << 31) || q[1] >= ((int64_t)1 << 31))
@@ -270,9 +348,16 @@ static void williams_vis(const pl_shadow *shw, const pl_frame *fr, int32_t x, in
 static size_t williams_bytes(const pl_frame *fr)
 {
 	int32_t w, h;
+	pl_vec3 c;
+	pl_q16 r;
+	size_t views = 0;
+	unsigned i;
 	map_size(fr, &w, &h);
+	pl_scene_sphere(fr->scene, &c, &r);
+	for (i = 0; i < fr->shader.n; i++)
+		views += (size_t)light_views(fr, i, c, r);
 	return sizeof(williams) + PL_ARENA_ALIGN +
-	       (size_t)fr->shader.n * ((size_t)w * (size_t)h * sizeof(pl_depth) + PL_ARENA_ALIGN) +
+	       views * ((size_t)w * (size_t)h * sizeof(pl_depth) + PL_ARENA_ALIGN) +
 	       pl_zbuffer_depth_bytes(fr);
 }
 
@@ -294,14 +379,18 @@ static int williams_init(pl_frame *fr)
 	pl_scene_sphere(fr->scene, &c, &r);
 	for (i = 0; i < wl->n; i++) {
 		lview *lv = &wl->lv[i];
+		int v;
 		if ((err = light_view(fr, i, c, r, w, h, lv)))
 			return err;
-		if (!(lv->dv.depth = pl_arena_array(fr->arena, (size_t)w * (size_t)h, sizeof(pl_depth))))
-			return PL_ERR_NOMEM;
-		if ((err = pl_zbuffer_depth(fr, &lv->dv)))
-			return err;
-		if (fr->stats)
-			fr->stats->framebuffer += (size_t)w * (size_t)h * sizeof(pl_depth);
+		for (v = 0; v < lv->nview; v++) {
+			pl_depthview *dv = &lv->dv[v];
+			if (!(dv->depth = pl_arena_array(fr->arena, (size_t)w * (size_t)h, sizeof(pl_depth))))
+				return PL_ERR_NOMEM;
+			if ((err = pl_zbuffer_depth(fr, dv)))
+				return err;
+			if (fr->stats)
+				fr->stats->framebuffer += (size_t)w * (size_t)h * sizeof(pl_depth);
+		}
 	}
 	fr->shadow.vis = williams_vis;
 	fr->shadow.state = wl;
