@@ -26,6 +26,7 @@
 #include <string.h>
 #include <math.h>
 #include <unistd.h>
+#include <sys/wait.h>
 #include "pltest.h"
 #include "patchline.h"
 #include "patchline/mem.h"
@@ -895,6 +896,189 @@ static void test_arguments(void)
 	CHECK_EQ(pl_render_arena_bytes(&md->fs.scene, &v, &o, &port, &bytes), 0);
 }
 
+
+/* The options through the library: a fixed range changes colours, never the raw
+** values; the pull direction and the draft split change the draft picture (the
+** pull its values too); the continuity tolerances reclassify borders. */
+static void test_api_options(void)
+{
+	model *md = &tea[0], cm;
+	pl_analysis an;
+	capture c0, c1;
+	uint8_t *f0 = malloc((size_t)W * H * 3), *f1 = malloc((size_t)W * H * 3);
+	size_t i, vdiff = 0;
+	if (!md->ok || !f0 || !f1 || cap_init(&c0, W, H) || cap_init(&c1, W, H)) {
+		CHECK(0);
+		return;
+	}
+	/* --range: colours only */
+	pl_analysis_default(&an, PL_ANALYSIS_MEAN);
+	an.unit_log2 = md->k;
+	CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c0, f0, NULL), 0);
+	an.lo = -2 * PL_ANALYSIS_ONE;
+	an.hi = 2 * PL_ANALYSIS_ONE;
+	CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c1, f1, NULL), 0);
+	CHECK(memcmp(f0, f1, (size_t)W * H * 3) != 0);
+	CHECK(memcmp(c0.val, c1.val, (size_t)W * H * sizeof *c0.val) == 0);
+	/* pull direction: other values; draft split: same values, other bands */
+	pl_analysis_default(&an, PL_ANALYSIS_DRAFT);
+	an.unit_log2 = md->k;
+	an.pull = pl_vec3_make(0, 0, PL_Q16_ONE);
+	CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c0, f0, NULL), 0);
+	an.pull = pl_vec3_make(PL_Q16_ONE, 0, 0);
+	CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c1, f1, NULL), 0);
+	for (i = 0; i < (size_t)W * H; i++)
+		vdiff += c0.val[i] != c1.val[i];
+	CHECK_MSG(vdiff > 1000, "pull: %zu values differ", vdiff);
+	an.draft_deg = 30 * PL_Q16_ONE;
+	CHECK_EQ(render(&md->fs.scene, &md->view, &pl_method_zbuffer, &an, PL_ORDER_RASTER, &c0, f0, NULL), 0);
+	CHECK(memcmp(c0.val, c1.val, (size_t)W * H * sizeof *c0.val) == 0);
+	CHECK(memcmp(f0, f1, (size_t)W * H * 3) != 0);
+	cap_free(&c0);
+	cap_free(&c1);
+	/* continuity: a G1 tolerance of 89 degrees and a G2 tolerance of 20
+	** (relative) pass the kink and the G1-only border as G2 (classes 3, 2 -> 1);
+	** the gap stays a gap (G0 unchanged) */
+	CHECK(load_cont(&cm) == 0);
+	if (cm.ok && cap_init(&c0, CW, CH) == 0 && cap_init(&c1, CW, CH) == 0) {
+		long cls0[5] = { 0 }, cls1[5] = { 0 };
+		pl_analysis_default(&an, PL_ANALYSIS_CONTINUITY);
+		an.unit_log2 = cm.k;
+		an.legend = 0;
+		CHECK_EQ(render(&cm.fs.scene, &cm.view, st_method(), &an, PL_ORDER_RASTER, &c0, NULL, NULL), 0);
+		an.g2 = 20 * PL_Q16_ONE;
+		an.g1_deg = 89 * PL_Q16_ONE;
+		CHECK_EQ(render(&cm.fs.scene, &cm.view, st_method(), &an, PL_ORDER_RASTER, &c1, NULL, NULL), 0);
+		for (i = 0; i < (size_t)CW * CH; i++) {
+			int64_t a = c0.val[i], b = c1.val[i];
+			if (a != PL_ANALYSIS_NONE && a >= 0 && a <= 4 * PL_ANALYSIS_ONE)
+				cls0[a / PL_ANALYSIS_ONE]++;
+			if (b != PL_ANALYSIS_NONE && b >= 0 && b <= 4 * PL_ANALYSIS_ONE)
+				cls1[b / PL_ANALYSIS_ONE]++;
+		}
+		printf("  continuity line pixels G2/G1/kink/gap: default %ld/%ld/%ld/%ld, "
+		       "G1 89 deg and G2 20: %ld/%ld/%ld/%ld\n", cls0[1], cls0[2], cls0[3], cls0[4], cls1[1],
+		       cls1[2], cls1[3], cls1[4]);
+		CHECK(cls0[2] > 100 && cls0[3] > 100 && cls1[2] == 0 && cls1[3] == 0);
+		CHECK(cls1[1] >= cls0[1] + cls0[2] + cls0[3] - 10);
+		CHECK(cls1[4] > 100 && labs(cls1[4] - cls0[4]) <= 10);
+		cap_free(&c0);
+		cap_free(&c1);
+	}
+	if (cm.ok) {
+		pl_file_scene_free(&cm.fs);
+		rc_scene_free(&cm.rs);
+	}
+	free(f0);
+	free(f1);
+}
+
+/* plrender with args (output to /dev/null): its exit status. */
+static int plr(const char *args)
+{
+	const char *dir = getenv("PL_BIN");
+	char cmd[2048];
+	int st;
+	snprintf(cmd, sizeof cmd, "%s/plrender %s --no-progress >/dev/null 2>/tmp/pl_ana_cli_%d.txt",
+	         dir ? dir : "build/bin", args, (int)getpid());
+	st = system(cmd);
+	return st == -1 ? -1 : WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* Bytes of two files (size, and how many differ; -1 when unreadable). */
+static long file_diff(const char *a, const char *b)
+{
+	FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+	long n = 0;
+	int ca, cb;
+	if (!fa || !fb) {
+		if (fa)
+			fclose(fa);
+		if (fb)
+			fclose(fb);
+		return -1;
+	}
+	do {
+		ca = fgetc(fa);
+		cb = fgetc(fb);
+		n += ca != cb;
+	} while (ca != EOF && cb != EOF);
+	fclose(fa);
+	fclose(fb);
+	return n;
+}
+
+/* Every analysis option through plrender: each mode renders and differs from
+** plain shading; each option changes the picture; bad values are usage errors
+** (exit 2). */
+static void test_cli_options(void)
+{
+	static const char *const scene = "tests/data/teapot.bpt --size 96x72 --algo zbuffer";
+	static const char *const cont = "tests/data/continuity.bpt --size 96x72 --algo zbuffer";
+	static const struct { const char *a, *b; } pairs[] = {
+		/* same scene, two settings of one option: the pictures differ */
+		{ "--analysis mean", "--analysis mean --range -2,2" },
+		{ "--analysis gauss", "--analysis gauss --pct 30" },
+		{ "--analysis gauss", "--analysis gauss --no-legend" },
+		{ "--analysis draft --pull 0,0,1", "--analysis draft --pull 1,0,0" },
+		{ "--analysis draft --draft 2", "--analysis draft --draft 30" },
+		{ "--analysis zebra --lines 0,1,0", "--analysis zebra --lines 1,0,1" },
+		{ "--analysis zebra --stripe 8", "--analysis zebra --stripe 30" },
+		{ "--analysis highlight --stripe 0.5", "--analysis highlight --stripe 2" },
+		{ "--analysis isophote --bands 4", "--analysis isophote --bands 40" },
+	};
+	static const char *const bad[] = {
+		"--analysis nope", "--range 2,1", "--range x", "--pct 50", "--pull 0,0,0", "--draft 95",
+		"--lines 0,0,0", "--stripe -1", "--bands 0", "--cont-tol 0,0.5,0.05", "--cont-tol 0.001,95,0.05",
+		"--border-px -1", "--analysis gauss --analysis-out /tmp/x.png",
+	};
+	char a[1024], b[1024], fa[128], fb[128];
+	const char *dir = getenv("PL_BIN");
+	unsigned i;
+	int m, pid = (int)getpid();
+	snprintf(a, sizeof a, "%s/plrender", dir ? dir : "build/bin");
+	if (access(a, X_OK) != 0) {
+		printf("  (plrender not found at %s: CLI options skipped)\n", a);
+		return;
+	}
+	snprintf(fa, sizeof fa, "/tmp/pl_ana_cli_a_%d.ppm", pid);
+	snprintf(fb, sizeof fb, "/tmp/pl_ana_cli_b_%d.ppm", pid);
+	snprintf(a, sizeof a, "%s -o %s", scene, fb);
+	CHECK_EQ(plr(a), 0);
+	for (m = PL_ANALYSIS_GAUSS; m < PL_ANALYSIS_COUNT; m++) {
+		long d;
+		snprintf(a, sizeof a, "%s --analysis %s -o %s", scene, pl_analysis_name((pl_analysis_mode)m), fa);
+		CHECK_MSG(plr(a) == 0, "%s", a);
+		d = file_diff(fa, fb);
+		CHECK_MSG(d > 100, "--analysis %s: %ld bytes differ from plain shading",
+		          pl_analysis_name((pl_analysis_mode)m), d);
+	}
+	for (i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+		long d;
+		snprintf(a, sizeof a, "%s %s -o %s", scene, pairs[i].a, fa);
+		snprintf(b, sizeof b, "%s %s -o %s", scene, pairs[i].b, fb);
+		CHECK_MSG(plr(a) == 0 && plr(b) == 0, "%s / %s", pairs[i].a, pairs[i].b);
+		d = file_diff(fa, fb);
+		CHECK_MSG(d > 20, "'%s' against '%s': %ld bytes differ", pairs[i].a, pairs[i].b, d);
+	}
+	/* continuity thresholds and line width on the continuity model */
+	snprintf(a, sizeof a, "%s --analysis continuity -o %s", cont, fa);
+	snprintf(b, sizeof b, "%s --analysis continuity --cont-tol 0.001,0.5,20 -o %s", cont, fb);
+	CHECK(plr(a) == 0 && plr(b) == 0 && file_diff(fa, fb) > 20);
+	snprintf(b, sizeof b, "%s --analysis continuity --border-px 3 -o %s", cont, fb);
+	CHECK(plr(b) == 0 && file_diff(fa, fb) > 20);
+	for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		int st;
+		snprintf(a, sizeof a, "%s %s -o %s", scene, bad[i], fa);
+		st = plr(a);
+		CHECK_MSG(st == 2, "'%s': exit %d, not a usage error", bad[i], st);
+	}
+	remove(fa);
+	remove(fb);
+	snprintf(a, sizeof a, "/tmp/pl_ana_cli_%d.txt", pid);
+	remove(a);
+}
+
 /* plrender --analysis-out: a PFM with the aux values, NaN on the background. */
 static void test_cli_pfm(void)
 {
@@ -965,6 +1149,8 @@ int main(void)
 	RUN(test_polygons_and_background);
 	RUN(test_arguments);
 	RUN(test_cli_pfm);
+	RUN(test_api_options);
+	RUN(test_cli_options);
 	RUN(test_accuracy_own_st);
 	RUN(test_degenerate_knob);
 	RUN(test_draft_isophote);
