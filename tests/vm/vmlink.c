@@ -243,12 +243,15 @@ int vm_child_wait(vm_child *c, const char *after, long term_ms, long limit_ms, c
 		return -1;
 	}
 	for (;;) {
-		ssize_t k = read(c->fd, out + c->got, n - 1 - c->got);
+		char spill[512];
+		/* Once out is full the rest is read and dropped: a child blocked on a
+		** full pipe would never exit. */
+		ssize_t k = c->got + 1 < n ? read(c->fd, out + c->got, n - 1 - c->got) : read(c->fd, spill, sizeof spill);
 		long now = vm_ms();
-		if (k > 0) {
+		if (k > 0 && c->got + 1 < n) {
 			c->got += (size_t)k;
 			out[c->got] = '\0';
-		} else if (k == 0 || c->got + 1 >= n) {
+		} else if (k == 0) {
 			break;
 		}
 		out[c->got] = '\0';
