@@ -315,7 +315,7 @@ CROSS_M3    := arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -ffreestanding -ffu
 CROSS_FWRV  := $(CROSS_RV32) -misa-spec=2.2 -Iexamples/firmware/libc
 FW_HOSTDEF  := $(if $(filter 1,$(FW_PATTERN)),-DFW_PATTERN)
 FW_TOOLS    := $(BUILD)/bin/scene2c $(FW_DIR)/fwref $(FW_DIR)/libinsn.so $(FW_DIR)/lean-check
-FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-arm/libpatchline.a \
+FW_LIBS     := $(BUILD)/cross-m3/libpatchline.a $(BUILD)/cross-m3g/libpatchline.a $(BUILD)/cross-arm/libpatchline.a \
                $(BUILD)/cross-fwrv32/libpatchline.a
 
 .PHONY: firmware firmware-test
@@ -323,6 +323,11 @@ $(eval $(call example_rule,scene2c))
 all: $(BUILD)/bin/scene2c
 $(eval $(call cross_rule,m3,$(CROSS_M3),arm-none-eabi))
 $(BUILD)/cross-m3/libpatchline.a: examples/firmware/fw_config.h
+# the Watkins + Gouraud image's core: no per-pixel shading in the polygon methods;
+# -fconserve-stack: the lean build inlines more (enter_cell 264 -> 2120 B of frame),
+# this keeps its static stack path at 6,064 B instead of 6,856
+$(eval $(call cross_rule,m3g,$(CROSS_M3) -DFW_GOURAUD_ONLY -fconserve-stack,arm-none-eabi))
+$(BUILD)/cross-m3g/libpatchline.a: examples/firmware/fw_config.h
 $(eval $(call cross_rule,fwrv32,$(CROSS_FWRV),riscv64-unknown-elf))
 
 # The teapot as const data; the per-image arena headers are made by run.sh.

@@ -56,12 +56,6 @@
 #define PL_WITH_DIFFUSION 1
 #endif
 
-/* The patch scan-line methods (pixel, blend, hybrid, blinn, whitted) also draw the
-** polygon meshes of a mixed scene; 0: patch-only scenes (a mesh: PL_ERR_UNSUPPORTED). */
-#ifndef PL_WITH_PATCH_METHOD_MESHES
-#define PL_WITH_PATCH_METHOD_MESHES 1
-#endif
-
 /* Optional features of the scan-line polygon methods (Watkins, Warnock) and of
 ** pl_scene_triangles() (NNS): 0 leaves the code out of the build, for firmware
 ** that links one method (see `make lean`); asking for the feature then returns
@@ -83,6 +77,12 @@
 /* Polygon meshes (without it: patch scenes only, diced). */
 #ifndef PL_WITH_MESHES
 #define PL_WITH_MESHES 1
+#endif
+/* The patch scan-line methods (pixel, blend, hybrid, blinn, whitted) also draw the
+** polygon meshes of a mixed scene; 0: patch-only scenes (a mesh: PL_ERR_UNSUPPORTED).
+** Default: as PL_WITH_MESHES. */
+#ifndef PL_WITH_PATCH_METHOD_MESHES
+#define PL_WITH_PATCH_METHOD_MESHES PL_WITH_MESHES
 #endif
 
 /* Programmer-error assertions; data errors are return codes, never asserts. */

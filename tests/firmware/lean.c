@@ -8,7 +8,7 @@
 #include "patchline/mem.h"
 #include "fw_scene.h"
 
-static unsigned char work[1 << 20];
+static unsigned char work[2 << 20];
 static uint8_t fb[240][320 * 4];
 static int passed, failed;
 
@@ -24,6 +24,22 @@ static int render(const pl_scene *s, pl_format f, pl_dither d, const pl_method *
 	o.method = m;
 	o.dither = d;
 	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, f, PL_ORDER_RASTER, &port);
+	pl_arena_init(&a, work, sizeof work);
+	return pl_render(s, &v, &o, &port, &a, NULL);
+}
+
+static int render_aa(const pl_scene *s, uint32_t aa, const pl_method *m)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	pl_mem mem;
+	pl_arena a;
+	pl_view_fit(&v, s, 320, 240);
+	pl_render_opts_default(&o);
+	o.method = m;
+	o.aa = aa;
+	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
 	pl_arena_init(&a, work, sizeof work);
 	return pl_render(s, &v, &o, &port, &a, NULL);
 }
@@ -65,7 +81,11 @@ int main(void)
 	       PL_ERR_UNSUPPORTED);
 	expect("mixed scene, pixel (meshes left out)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_pixel),
 	       PL_ERR_UNSUPPORTED);
-	expect("mixed scene, watkins (kept)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_watkins), 0);
+	expect("mixed scene, watkins (meshes left out)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_watkins),
+	       PL_ERR_UNSUPPORTED);
+	expect("mixed scene, zbuffer (kept)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_zbuffer), 0);
+	expect("teapot, watkins, aa 4 (left out)", render_aa(&fw_scene, 4, &pl_method_watkins), PL_ERR_UNSUPPORTED);
+	expect("teapot, watkins, aa 1 (kept)", render_aa(&fw_scene, 1, &pl_method_watkins), 0);
 	printf("%d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }

@@ -120,6 +120,12 @@ else
 	for m in $METHODS; do [ -n "$(mopts $m)" ] && echo "firmware: method $m measured with $(mopts $m)"; done
 fi
 
+# m3lib METHOD: the lean core an m3 image links (build/cross-m3: fw_config.h;
+# cross-m3g: the same without per-pixel shading in the polygon methods, for the
+# Watkins + Gouraud image); m3defs METHOD: the -D that goes with it.
+m3lib() { case $1 in watkins) echo cross-m3g ;; *) echo cross-m3 ;; esac; }
+m3defs() { case $1 in watkins) echo -DFW_GOURAUD_ONLY -fconserve-stack ;; esac; }
+
 # ---- building an image ------------------------------------------------------------
 # hdr METHOD W H FORMAT: scene2c's header for these settings (cached per settings,
 # made again when scene2c, and so the core it measures the arena with, is newer).
@@ -147,7 +153,7 @@ build_image() {
 	rm -rf "$dir"
 	mkdir -p "$dir/obj" "$dir/run"
 	case $target in
-	m3)   cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
+	m3)   cc="$CROSS_M3 $(m3defs "$method")"; lib=$BUILD/$(m3lib "$method")/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
 	m4)   cc="$CROSS_M4 -DFW_CPU_M4"; lib=$BUILD/cross-arm/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
 	rv32) cc=$CROSS_RV; lib=$BUILD/cross-fwrv32/libpatchline.a; board="rv32/virt.c rv32/start.S sink_semihost.c"; ld="-T $F/rv32/virt.ld" ;;
 	oled) cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/lm3s.c arm/sink_ssd0323.c"; ld="-T $F/arm/lm3s6965.ld -L$F/arm" ;;
@@ -208,8 +214,9 @@ stack_static() {
 	ind="pl_render>$(echo "$2" | tr - _)_render pl_render>op_frame_begin pl_render>op_frame_end"
 	ind="$ind pl_line_end>op_line pl_line_end>op_sync pl_yscan_init>prim_rows"
 	[ "$2" = hybrid ] && ind="$ind ps_row_piece>hyb_span transparent_row.part.0>hyb_span"
-	ls "$BUILD"/cross-m3/obj/*.ci "$sdir"/obj/*.ci > /dev/null 2>&1 || { echo "stack_static=?"; return; }
-	sh tests/firmware/stack.sh fw_crt_start "$ind" "$BUILD"/cross-m3/obj/*.ci "$sdir"/obj/*.ci > "$sdir/stack.txt"
+	cdir=$BUILD/$(m3lib "$2")/obj
+	ls "$cdir"/*.ci "$sdir"/obj/*.ci > /dev/null 2>&1 || { echo "stack_static=?"; return; }
+	sh tests/firmware/stack.sh fw_crt_start "$ind" "$cdir"/*.ci "$sdir"/obj/*.ci > "$sdir/stack.txt"
 	head -1 "$sdir/stack.txt"
 }
 
@@ -363,7 +370,7 @@ verdict_rv=BITEXACT
 for method in $METHODS; do
 	for target in m3 m4 rv32; do
 		tag=$target-$method
-		case $target in m3|m4) sz=arm-none-eabi; lib=$BUILD/cross-$( [ $target = m3 ] && echo m3 || echo arm)/libpatchline.a ;;
+		case $target in m3|m4) sz=arm-none-eabi; lib=$BUILD/$( [ $target = m3 ] && m3lib "$method" || echo cross-arm)/libpatchline.a ;;
 		rv32) sz=riscv64-unknown-elf; lib=$BUILD/cross-fwrv32/libpatchline.a ;; esac
 		v=BITEXACT
 		r=2
