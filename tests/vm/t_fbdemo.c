@@ -82,6 +82,24 @@ int plvm_fbdemo(int argc, char **argv)
 		vm_shot(name, fmt, 300, 400, 90,
 		        "plrender:teapot+--order+interlaced+--shade+phong+--algo+zbuffer");
 	}
+	/* Options fbdemo takes from plrender's shared setup (scene.c): analysis and
+	** shadows give the same frame as plrender's. */
+	{
+		const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "240x180", "--algo", "watkins",
+		                    "--analysis", "gauss", NULL };
+		rc = run_fbdemo(a, 0, err, sizeof err);
+		vm_check(rc == 0, "fbdemo --analysis gauss: status %d %s", rc, err);
+		snprintf(name, sizeof name, "%s-fbdemo-analysis", tag);
+		vm_shot(name, fmt, 240, 180, 0, "plrender:teapot+--algo+watkins+--analysis+gauss");
+	}
+	{
+		const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "240x180", "--algo", "watkins",
+		                    "--shadows", "williams", NULL };
+		rc = run_fbdemo(a, 0, err, sizeof err);
+		vm_check(rc == 0, "fbdemo --shadows williams: status %d %s", rc, err);
+		snprintf(name, sizeof name, "%s-fbdemo-shadows", tag);
+		vm_shot(name, fmt, 240, 180, 0, "plrender:teapot+--algo+watkins+--shadows+williams");
+	}
 	{
 		const char *a[] = { "--fb", argv[1], "--frames", "4", "--spin", "30", "--size", "160x120", NULL };
 		rc = run_fbdemo(a, 0, err, sizeof err);
