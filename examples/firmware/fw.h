@@ -3,7 +3,7 @@
 ** Layers (one file each, lowest first):
 **   arm/startup.c, rv32/start.S   reset, vector table / trap, stack painting
 **   semihost.c (+ arch call)      ARM / RISC-V semihosting, raw (no libc)
-**   libc.c                        the few string.h routines the core and GCC need
+**   libc/string.c                 the few string.h routines the core and GCC need
 **   sink_*.c                      THE SEAM: where a finished line leaves the chip
 **   port.c                        the pl_port (ops->line) on top of the sink
 **   main.c                        scene in flash, static arena, render, report
