@@ -197,6 +197,52 @@ static int set_std(pl_v4l2 *v, const pl_v4l2_config *c)
 	return 0;
 }
 
+/* Crop (the part of each buffer that goes out) and compose (where it goes on the
+** display) are device state that outlives file handles, and S_FMT may only fit
+** the old rectangles inside the new format: after an ALTERNATE run (crop 720x240,
+** one field) vivid kept that crop for an INTERLACED 720x480 format on the same
+** standard, so only the top half of each frame went out. Reset both to the
+** driver's defaults. A driver without a target (ENOTTY, EINVAL) shows the whole
+** buffer; one that keeps a crop other than its default is an error. */
+static int reset_selection(pl_v4l2 *v, const pl_v4l2_config *c)
+{
+	static const uint32_t tgt[2][2] = {
+		{ V4L2_SEL_TGT_CROP_DEFAULT, V4L2_SEL_TGT_CROP },
+		{ V4L2_SEL_TGT_COMPOSE_DEFAULT, V4L2_SEL_TGT_COMPOSE },
+	};
+	struct v4l2_selection s, def;
+	unsigned i;
+	int have_crop = 0;
+
+	memset(&def, 0, sizeof def);
+	for (i = 0; i < 2; i++) {
+		memset(&s, 0, sizeof s);
+		s.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;   /* single-planar type, also for MPLANE queues */
+		s.target = tgt[i][0];
+		if (xioctl(v->fd_, VIDIOC_G_SELECTION, &s) != 0)
+			continue;
+		if (i == 0) {
+			def = s;
+			have_crop = 1;
+		}
+		s.target = tgt[i][1];
+		s.flags = 0;
+		(void)xioctl(v->fd_, VIDIOC_S_SELECTION, &s);   /* checked below by reading back */
+	}
+	if (!have_crop)
+		return 0;
+	memset(&s, 0, sizeof s);
+	s.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+	s.target = V4L2_SEL_TGT_CROP;
+	if (xioctl(v->fd_, VIDIOC_G_SELECTION, &s) == 0 &&
+	    (s.r.left != def.r.left || s.r.top != def.r.top || s.r.width != def.r.width ||
+	     s.r.height != def.r.height))
+		return fail(v, PL_ERR_UNSUPPORTED, "v4l2: %s: the output crops the buffer to %ux%u at %d,%d "
+		            "and does not take its default %ux%u at %d,%d", c->device, s.r.width, s.r.height,
+		            s.r.left, s.r.top, def.r.width, def.r.height, def.r.left, def.r.top);
+	return 0;
+}
+
 static int set_format(pl_v4l2 *v, const pl_v4l2_config *c, uint32_t fourcc)
 {
 	struct v4l2_format f;
@@ -276,6 +322,8 @@ static int set_format(pl_v4l2 *v, const pl_v4l2_config *c, uint32_t fourcc)
 		return fail(v, PL_ERR_UNSUPPORTED, "v4l2: %s: bytesperline %u / sizeimage %u too small for "
 		            "%ux%u %s", c->device, (unsigned)bpl, (unsigned)size, (unsigned)w, (unsigned)h,
 		            pl_format_name(c->format));
+	if (reset_selection(v, c) != 0)
+		return PL_ERR_UNSUPPORTED;
 	v->width = (int32_t)w;
 	v->height = (int32_t)(alt ? 2 * h : h);
 	v->bytesperline = bpl;

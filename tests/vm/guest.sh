@@ -4,6 +4,7 @@
 #         GPIO (gpio-mockup) and the SPI panel model (through a transport seam,
 #         then through spidev on spi-plvm), plrender --port for every port
 #   fb16  vesafb 16 bpp (vga=0x317)
+#   v4l2  only the V4L2 checks (not in the default phases: for iterating on them)
 # Each plvm run ends with "RESULT port PASS|FAIL" to the host; a run that dies
 # without one is reported here.
 
@@ -55,6 +56,16 @@ run() {   # run PORT CMD ARGS...: a plvm run; a crash counts as a failure
 
 t() { plvm say "LOG phase $phase: $* at $(cut -d' ' -f1 /proc/uptime) s"; }
 
+# V4L2: two vivid instances (single- and multi-planar), each with a capture and
+# an output node: inputs S-Video + HDMI, outputs S-Video + HDMI. plvm.v4l2=WHAT
+# on the command line (run.sh: PL_VM_V4L2) runs only part of the checks.
+v4l2_phase() {
+	load vivid n_devs=2 multiplanar=1,2 node_types=0x101,0x101 num_inputs=2,2 \
+		input_types=0x0e,0x0e num_outputs=2,2 output_types=0x2,0x2 ||
+		plvm say "RESULT v4l2 FAIL insmod vivid"
+	run v4l2 v4l2 $(sed -n 's/.*plvm\.v4l2=\([a-z0-9-]*\).*/\1/p' /proc/cmdline)
+}
+
 case $phase in
 main)
 	unbind_fbcon
@@ -77,12 +88,7 @@ main)
 	fb=$(fb_named 'Virtual FB') && run fbdev fbdev-vfb $fb || plvm say "RESULT fbdev FAIL no vfb device"
 
 	t "v4l2 (vivid)"
-	# Two instances (single- and multi-planar), each with a capture and an output
-	# node: inputs S-Video + HDMI, outputs S-Video + HDMI.
-	load vivid n_devs=2 multiplanar=1,2 node_types=0x101,0x101 num_inputs=2,2 \
-		input_types=0x0e,0x0e num_outputs=2,2 output_types=0x2,0x2 ||
-		plvm say "RESULT v4l2 FAIL insmod vivid"
-	run v4l2 v4l2
+	v4l2_phase
 
 	t "usb (dummy_hcd + FunctionFS)"
 	load configfs && mount -t configfs none /sys/kernel/config
@@ -128,6 +134,10 @@ main)
 	echo spi0.0 > /sys/bus/spi/drivers/spidev/bind
 	if wait_for /dev/spidev0.0 100; then run spi plrender-spi ${chip:-gpiochip0} /dev/spidev0.0
 	else plvm say "RESULT spi FAIL spidev did not bind to spi-plvm"; ls /sys/bus/spi/devices; fi
+	;;
+v4l2)
+	t "v4l2 (vivid) alone"
+	v4l2_phase
 	;;
 fb16)
 	unbind_fbcon

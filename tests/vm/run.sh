@@ -8,7 +8,9 @@
 # usage: tests/vm/run.sh BUILD          (the guest programs are in BUILD/vm/bin)
 # Environment: PL_VM_TIMEOUT (seconds per boot, default 600: a bound for a hung
 # guest, far above a run on a loaded host), PL_VM_PHASES
-# (default "main fb16"), PL_VM_CACHE (see prepare.sh).
+# (default "main fb16"; "v4l2" boots for the V4L2 checks alone, the other ports
+# then report FAIL), PL_VM_V4L2 (with phase v4l2: "cli" runs only the
+# plrender --port checks), PL_VM_CACHE (see prepare.sh).
 set -u
 
 BUILD=${1:-build}
@@ -77,6 +79,7 @@ for ph in $PHASES; do
 	case $ph in
 	main) args="vga=0x315 video=Virtual-1:800x600" ;;
 	fb16) args="vga=0x317" ;;
+	v4l2) args="${PL_VM_V4L2:+plvm.v4l2=$PL_VM_V4L2}" ;;
 	*) echo "vm-test: unknown phase $ph" >&2; echo "vm-run FAIL 0 1" >> "$RES.bad"; continue ;;
 	esac
 	if [ "${PL_VM_PARALLEL:-1}" = 1 ]; then boot $ph "$args" & pids="$pids $!"; else boot $ph "$args"; fi

@@ -80,6 +80,40 @@ static void cap_buf(const cap *c, struct v4l2_buffer *b, struct v4l2_plane *p, u
 	}
 }
 
+/* The capture's crop and compose outlive file handles too (see ports/v4l2's
+** reset_selection()): after an ALTERNATE capture (720x240 per field) vivid kept
+** a field-sized rectangle for a 720x480 INTERLACED format and scaled what it
+** looped. Back to the defaults, read back and logged on a mismatch. */
+static void cap_reset_selection(int fd, const char *dev)
+{
+	static const uint32_t tgt[2][2] = {
+		{ V4L2_SEL_TGT_CROP_DEFAULT, V4L2_SEL_TGT_CROP },
+		{ V4L2_SEL_TGT_COMPOSE_DEFAULT, V4L2_SEL_TGT_COMPOSE },
+	};
+	struct v4l2_selection s, d;
+	unsigned i;
+	for (i = 0; i < 2; i++) {
+		memset(&d, 0, sizeof d);
+		d.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;   /* single-planar type, also for MPLANE */
+		d.target = tgt[i][0];
+		if (ioctl(fd, VIDIOC_G_SELECTION, &d) != 0)
+			continue;
+		s = d;
+		s.target = tgt[i][1];
+		if (ioctl(fd, VIDIOC_G_SELECTION, &s) == 0 && (s.r.width != d.r.width || s.r.height != d.r.height))
+			vm_log("capture %s: %s was %ux%u, the default %ux%u: reset", dev, i ? "compose" : "crop",
+			       s.r.width, s.r.height, d.r.width, d.r.height);
+		s = d;
+		s.target = tgt[i][1];
+		ioctl(fd, VIDIOC_S_SELECTION, &s);
+		s.r.width = 0;
+		if (ioctl(fd, VIDIOC_G_SELECTION, &s) == 0 && (s.r.width != d.r.width || s.r.height != d.r.height ||
+		                                              s.r.left != d.r.left || s.r.top != d.r.top))
+			vm_log("capture %s: %s %ux%u, not the default %ux%u", dev, i ? "compose" : "crop",
+			       s.r.width, s.r.height, d.r.width, d.r.height);
+	}
+}
+
 /* Capture node `dev`, input, standard (0 = none), format like the output's. */
 static int cap_open(cap *c, const char *dev, int input, v4l2_std_id std, uint32_t fourcc,
                     uint32_t w, uint32_t h, uint32_t field)
@@ -112,6 +146,7 @@ static int cap_open(cap *c, const char *dev, int input, v4l2_std_id std, uint32_
 	}
 	if (ioctl(c->fd, VIDIOC_S_FMT, &f) != 0)
 		return vm_check(0, "capture S_FMT: %s", strerror(errno)), -1;
+	cap_reset_selection(c->fd, dev);
 	c->w = c->mplane ? f.fmt.pix_mp.width : f.fmt.pix.width;
 	c->h = c->mplane ? f.fmt.pix_mp.height : f.fmt.pix.height;
 	c->bpl = c->mplane ? f.fmt.pix_mp.plane_fmt[0].bytesperline : f.fmt.pix.bytesperline;
@@ -385,6 +420,55 @@ static int find_nodes(int inst, vnodes *n)
 
 /* ---- plrender --port v4l2 ------------------------------------------------------------- */
 
+/* The output's crop and compose rectangles (what part of the buffer goes out,
+** and where), logged: they are device state that outlives a file handle. */
+static void log_selection(const char *dev, const char *what, const char *when, struct v4l2_rect *crop)
+{
+	struct v4l2_selection c, m;
+	int fd = open(dev, O_RDWR | O_NONBLOCK), okc, okm;
+	if (crop)
+		memset(crop, 0, sizeof *crop);
+	if (fd < 0)
+		return;
+	memset(&c, 0, sizeof c);
+	memset(&m, 0, sizeof m);
+	c.type = m.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+	c.target = V4L2_SEL_TGT_CROP;
+	m.target = V4L2_SEL_TGT_COMPOSE;
+	okc = ioctl(fd, VIDIOC_G_SELECTION, &c) == 0;
+	okm = ioctl(fd, VIDIOC_G_SELECTION, &m) == 0;
+	vm_log("%s: %s: output crop %s%ux%u@%d,%d compose %s%ux%u@%d,%d", what, when, okc ? "" : "(no) ",
+	       c.r.width, c.r.height, c.r.left, c.r.top, okm ? "" : "(no) ", m.r.width, m.r.height, m.r.left, m.r.top);
+	if (okc && crop)
+		*crop = c.r;
+	close(fd);
+}
+
+/* Where the rows of a captured frame that differ from the reference come from:
+** logged when a --port check fails, to tell a field swap or a one-line shift
+** from a stale or torn buffer. */
+static void explain_rows(pl_format fmt, const uint8_t *img, size_t bpl, int32_t h,
+                         const unsigned char *ref, int32_t w, const char *what)
+{
+	long even = 0, odd = 0, up = 0, down = 0, swap = 0, blank = 0;
+	int32_t r, first = -1, last = -1;
+	for (r = 0; r < h; r++) {
+		const uint8_t *row = img + (size_t)r * bpl;
+		if (vm_rows_differ(fmt, row, bpl, r, 1, 1, ref, w) == 0)
+			continue;
+		if (first < 0) first = r;
+		last = r;
+		if (r & 1) odd++; else even++;
+		if (r > 0 && vm_rows_differ(fmt, row, bpl, r - 1, 1, 1, ref, w) == 0) up++;
+		if (r + 1 < h && vm_rows_differ(fmt, row, bpl, r + 1, 1, 1, ref, w) == 0) down++;
+		if ((r ^ 1) < h && vm_rows_differ(fmt, row, bpl, r ^ 1, 1, 1, ref, w) == 0) swap++;
+		if (vm_rows_differ(fmt, row, bpl, 0, 1, 1, ref, w) == 0) blank++;
+	}
+	vm_log("%s: rows differing: %ld even, %ld odd, rows %d..%d; of them equal to the reference's "
+	       "row above %ld, below %ld, other field's partner (y^1) %ld, row 0 %ld", what, even, odd,
+	       (int)first, (int)last, up, down, swap, blank);
+}
+
 /* plrender ... --port v4l2:OUT[:FIELD],...: vivid's capture of what plrender sent
 ** equals the picture plrender writes with -o for the same options (a first run
 ** without --port writes the reference; the --port run writes -o too, which must
@@ -397,7 +481,10 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 	char spec[200], size[32], rep[16], what[240];
 	const char *fname = pl_format_name(fmt);
 	int alt = strcmp(field, "alternate") == 0, ok = 0, top_ok = 0, bot_ok = 0, rc, rw = 0, rh = 0, pw = 0, ph = 0;
-	long seen = 0, best = -1;
+	struct v4l2_rect crop;
+	long seen = 0, best = -1, keep_seq = -1;
+	uint8_t *keep = NULL;
+	uint32_t keep_field = 0;
 	int gone = 0, st = 0;
 	uint32_t fourcc = 0, vfield = 0;
 	unsigned char *ref, *got;
@@ -436,13 +523,19 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 		if (field[0])
 			pl_v4l2_field_parse(field, &c.field);
 		c.std = std == V4L2_STD_NTSC_M ? PL_V4L2_STD_NTSC : std == V4L2_STD_PAL ? PL_V4L2_STD_PAL : PL_V4L2_STD_KEEP;
+		log_selection(n->out, what, "before the port opens", NULL);
 		if (!vm_check(pl_v4l2_open(&v, &c) == 0, "%s: the port opens: %s", what, v.msg)) {
 			free(ref);
 			return;
 		}
 		fourcc = v.fourcc;
 		vfield = v.v4l2_field;
+		log_selection(n->out, what, "the port open", &crop);
 		pl_v4l2_close(&v);
+		/* vivid has crop on its outputs: the port must have reset a stale one */
+		vm_check(crop.left == 0 && crop.top == 0 && (int32_t)crop.width == w &&
+		         (int32_t)crop.height == (alt ? h / 2 : h), "%s: the output's crop is the whole buffer "
+		         "(%ux%u at %d,%d)", what, crop.width, crop.height, crop.left, crop.top);
 	}
 	if (cap_open(&k, n->cap, io, std, fourcc, (uint32_t)w, (uint32_t)(alt ? h / 2 : h), vfield) != 0) {
 		cap_close(&k);
@@ -459,6 +552,7 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 			return;
 		}
 	}
+	keep = alt ? NULL : malloc((size_t)h * k.bpl);
 	end = vm_ms() + 60000;   /* bounded; returns as soon as the capture matches */
 	while (!ok && vm_ms() < end) {
 		uint32_t fl;
@@ -475,7 +569,13 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 		if (!alt) {
 			long d = vm_rows_differ(fmt, k.map[b], k.bpl, 0, 1, h, ref, w);
 			ok = d == 0;
-			best = best < 0 || d < best ? d : best;
+			if (best < 0 || d < best) {
+				best = d;
+				if (keep)
+					memcpy(keep, k.map[b], (size_t)h * k.bpl);
+				keep_field = fl;
+				keep_seq = seen;
+			}
 		} else if (fl == V4L2_FIELD_TOP)
 			top_ok |= vm_rows_differ(fmt, k.map[b], k.bpl, 0, 2, h / 2, ref, w) == 0;
 		else if (fl == V4L2_FIELD_BOTTOM)
@@ -483,6 +583,12 @@ static void cli_case(const vnodes *n, int io, v4l2_std_id std, const char *field
 		cap_requeue(&k, b);
 		ok = ok || (top_ok && bot_ok);
 	}
+	if (!ok && keep && best > 0) {
+		vm_log("%s: the closest of %ld captured buffers (number %ld, field %u) differs in %ld rows",
+		       what, seen, keep_seq, (unsigned)keep_field, best);
+		explain_rows(fmt, keep, k.bpl, h, ref, w, what);
+	}
+	free(keep);
 	cap_close(&k);
 	if (gone) {
 		/* reaped above: collect its output, the status is st's */
@@ -607,12 +713,14 @@ static void eintr_case(const vnodes *n)
 int plvm_v4l2(int argc, char **argv)
 {
 	vnodes n, m;
-	(void)argc; (void)argv;
+	int cli_only = argc >= 2 && strcmp(argv[1], "cli") == 0;   /* plvm.v4l2=cli: iterating */
 	if (!vm_check(find_nodes(0, &n), "vivid instance 0: capture %s, output %s", n.cap, n.out))
 		return 0;
 	vm_check(find_ctrl_set(n.cap, "Loop Video", 1) || find_ctrl_set(n.out, "Loop Video", 1), "Loop Video on");
 	vm_check(find_ctrl_set(n.cap, "OSD Text Mode", 2) || find_ctrl_set(n.out, "OSD Text Mode", 2),
 	         "OSD Text Mode 2");
+	if (cli_only)
+		goto cli;
 
 	/* HDMI: progressive, every format. */
 	loop_case(&n, 1, 0, PL_FMT_RGB888, PL_V4L2_FIELD_NONE, 640, 480, "pattern:0");
@@ -641,13 +749,11 @@ int plvm_v4l2(int argc, char **argv)
 	}
 
 	/* The same through plrender's --port. */
+cli:
 	cli_case(&n, 1, 0, "", PL_FMT_YUYV, 640, 480, 2);
 	cli_case(&n, 0, V4L2_STD_NTSC_M, "alternate", PL_FMT_YUYV, 720, 480, 4);
-	/* INTERLACED (one buffer, both fields) is looped by loop_case() above. Through
-	** plrender, with the capture streaming seconds before the output starts,
-	** vivid's captured frames matched in some runs and not in others (neither
-	** field equal, about half the picture's rows differ): not understood, so not
-	** claimed here. */
+	cli_case(&n, 0, V4L2_STD_NTSC_M, "interlaced", PL_FMT_YUYV, 720, 480, 4);
+	cli_case(&n, 0, V4L2_STD_PAL, "interlaced", PL_FMT_RGB565, 720, 576, 4);
 	{
 		static char out[4096];
 		const char *a[] = { "/plvm/plrender", "teapot", "--size", "320x240", "--port", "", "--no-progress", NULL };
