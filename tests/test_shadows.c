@@ -471,10 +471,10 @@ static void test_point_inside(void)
 	CHECK(set_view(eye, at) == 0);
 	/* inside the sphere the core uses (bounds' half diagonal) */
 	pl_scene_bounds(&S.fs.scene, &lo, &hi);
-	c[0] = (lo.x + hi.x) / 131072.0;
-	c[1] = (lo.y + hi.y) / 131072.0;
-	c[2] = (lo.z + hi.z) / 131072.0;
-	r2 = ((hi.x - lo.x) * (hi.x - lo.x) + (double)(hi.y - lo.y) * (hi.y - lo.y) +
+	c[0] = ((double)lo.x + hi.x) / 131072.0;
+	c[1] = ((double)lo.y + hi.y) / 131072.0;
+	c[2] = ((double)lo.z + hi.z) / 131072.0;
+	r2 = ((double)(hi.x - lo.x) * (hi.x - lo.x) + (double)(hi.y - lo.y) * (hi.y - lo.y) +
 	      (double)(hi.z - lo.z) * (hi.z - lo.z)) / 4.0 / 65536.0 / 65536.0;
 	CHECK(pow(lp.wd[0] - c[0], 2) + pow(lp.wd[1] - c[1], 2) + pow(lp.wd[2] - c[2], 2) < r2);
 	if (cached_states(&lp, &st, &cosv) == 0) {
