@@ -552,7 +552,7 @@ static const plr_option options[] = {
 	{ "--shadow-bias", NULL, "B", "world units a point must lie behind the lit surface (default: automatic)", opt_shadow_bias },
 	{ "--pcf", NULL, "N", "williams: N x N percentage-closer filtering (default 1 = off)", opt_pcf },
 	{ "--depth", NULL, "N", "raytrace: levels of reflected and refracted rays (default 0)", opt_depth },
-	{ "--band", NULL, "K", "warnock: subdivide bands of K lines, streamed in order (default: the whole frame)", opt_band },
+	{ "--band", NULL, "K", "warnock: subdivide bands of K lines, streamed in order (default: the whole frame, halved while its faces overflow)", opt_band },
 	{ "--tol", NULL, "DEG", "hybrid: bound on the normal error blending adds (default 0.1); blinn: angular increment (default 8)", opt_tol },
 	{ "--blend-order", NULL, "N", "blend, hybrid: order of the blending functions, 1|3|5 (default 3, hybrid 5)", opt_blend_order },
 	{ "--curves", NULL, "N", "whitted: interior curves per patch and direction (default 3)", opt_curves },

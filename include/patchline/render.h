@@ -100,7 +100,9 @@ typedef struct pl_render_opts {
 	pl_q30 crease_cos;            /* cos of the crease angle for averaged vertex normals */
 	uint32_t aa;                  /* samples per pixel for antialiasing, 1 = off */
 	/* method knobs: 0 = the method's default */
-	uint32_t band;                /* warnock: lines per band (0 = the whole frame) */
+	/* warnock: lines per band (0 = the whole frame); a band whose faces
+	** overflow its pool is redone in bands of half the rows */
+	uint32_t band;
 	pl_q16 tol_deg;               /* hybrid: bound on the normal error blending adds, degrees */
 	uint32_t blend_order;         /* blend/hybrid: order of the blending functions (1, 3, 5) */
 	uint32_t curves;              /* whitted: interior curves per patch and direction */
