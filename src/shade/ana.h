@@ -180,7 +180,7 @@ struct pl_ana {
 	const pl_analysis *p;
 	int mode;
 	int32_t k;                  /* unit_log2 */
-	int64_t *val[2];            /* value lines (double-buffered for aux) */
+	int64_t *val[2];            /* value lines (two, swapped row by row for aux) */
 	unsigned cur;
 	int32_t width;
 	/* colour map */

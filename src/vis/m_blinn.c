@@ -22,11 +22,6 @@
 ** (s, t) linear, depth as for Blinn.
 */
 #include "psurf.h"
-#ifdef PS_DEBUG
-#include <stdio.h>
-extern char *getenv(const char *);
-extern int atoi(const char *);
-#endif
 
 typedef struct ipt {
 	int64_t x;                  /* Q16 pixels */
@@ -272,10 +267,6 @@ static void blinn_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 				continue;
 			}
 		}
-#ifdef PS_DEBUG
-		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-			fprintf(stderr, "blinn seg %lld..%lld z %u %u zx %lld %lld n %d\n", (long long)(cur.x * 1000 >> 16), (long long)(top->x * 1000 >> 16), cur.z, top->z, (long long)cur.zx, (long long)top->zx, n);
-#endif
 		segment(ps, pc, b, &cur, top, x0, x1);
 		cur = *top;
 		n--;

@@ -37,14 +37,12 @@
 **   the subspans the same as the cubic's, the error about five times smaller.
 */
 #include "psurf.h"
-#if defined(PS_EVIDENCE) || defined(PS_DEBUG)
-#include <stdio.h>
-#endif
 #ifdef PS_EVIDENCE
 /* Developer instrument (never in a normal build): for every accepted subspan, the
-** blend's actual maximum error against exact per-pixel normals, printed with the
-** estimates, for the criterion's evidence (README, "The hybrid criterion"). */
-#include <stdio.h>
+** blend's actual maximum error against exact per-pixel normals, handed with the
+** estimates to a hook the instrument's build links (tests/tools/ps_evidence.c
+** prints them), for the criterion's evidence (README, "The hybrid criterion"). */
+void ps_evidence(int64_t tol, unsigned order, int len, const int64_t est[3], int64_t actual);
 #endif
 
 /* Exact data at a pixel centre: the point, its normal and their x-derivatives. */
@@ -250,25 +248,6 @@ static void end_data(const psurf *ps, const ps_piece *pc, const ps_pt *p, endd *
 		      pl_fsar((int64_t)f->d[PL_FD_T][2] * b2, 1)) / w * 2;                      /* Q30 / px^2 */
 		g1 = clamp64(g1, (int64_t)1 << 40);
 		g2 = clamp64(g2, (int64_t)1 << 40);
-#ifdef PS_DEBUG
-		{
-			static int nd;
-			if (ps->y == 120 && nd < 4 && p->x > 120 * 65536 && p->x < 200 * 65536) {
-				ps_pt q1 = *p, qq2 = *p;
-				int64_t h = 4 * PL_Q16_ONE;
-				nd++;
-				if (ps_solve(ps, pc, p->x + h, 1, 0, 10, &q1) == 0 && ps_solve(ps, pc, p->x - h, 1, 0, 10, &qq2) == 0) {
-					pl_fpatch_eval(&pc->fp, q1.u, q1.v, 1, &q1.f);
-					pl_fpatch_eval(&pc->fp, qq2.u, qq2.v, 1, &qq2.f);
-					/* w(x+h) - 2 w + w(x-h) over h^2 / w, Q30 per px^2 (h = 4 px) */
-					fprintf(stderr, "w check: g1 %lld fd %lld | g2 %lld fd %lld | u2 %lld v2 %lld\n", (long long)g1,
-					        (long long)(((int64_t)q1.f.d[0][2] - qq2.f.d[0][2]) * PL_Q30_ONE / 8 / w),
-					        (long long)g2, (long long)(((int64_t)q1.f.d[0][2] - 2 * (int64_t)w + qq2.f.d[0][2]) * (PL_Q30_ONE / 16) / w),
-					        (long long)d2[0], (long long)d2[1]);
-				}
-			}
-		}
-#endif
 		/* t0 < 2^33, g Q30 (limited to 2^29: half the distance per pixel, beyond
 		** only next to a fold): t0 g / 2^14 is Q16 */
 		e->z1 = pl_fsar(t0 * clamp64(g1, (int64_t)1 << 29), 14);
@@ -288,18 +267,9 @@ static int solve_end(psurf *ps, const ps_piece *pc, int64_t xc, int side, ps_pt 
 	p->x = xc;
 	pl_q30 u0 = p->u, v0 = p->v;
 	if (ps_newton_once(ps, pc, p, 6) == 0) {
-#ifdef PS_DEBUG
-		{ static long ok1; if ((++ok1 & 1023) == 0) fprintf(stderr, "fast ends %ld\n", ok1); }
-#endif
 		end_data(ps, pc, p, e, p->u - u0, p->v - v0);
 		return 0;
 	}
-#ifdef PS_DEBUG
-	{ static long no1; if ((++no1 & 1023) == 0) fprintf(stderr, "slow ends %ld\n", no1); }
-#endif
-#ifdef PS_DEBUG
-	ps->dbg_ends++;
-#endif
 	/* the prediction was off by more than 2^-6 pixels: order-1 Newton until it is
 	** within that, then the order-3 evaluation and its one step as above */
 	if (ps_solve_bits(ps, pc, xc, 1, side, 10, 6, 1, p))
@@ -666,9 +636,7 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 	if (ev_ok && L >= 2) {
 		int64_t est[3];
 		estimates(a, b, L, step, est);
-		fprintf(stderr, "EV tol %lld order %u L %d e1 %lld e3 %lld e5 %lld actual %lld\n",
-		        (long long)((const hyb *)ps->mctx)->tol, order, L, (long long)est[0], (long long)est[1],
-		        (long long)est[2], (long long)ev_max);
+		ps_evidence(((const hyb *)ps->mctx)->tol, order, L, est, ev_max);
 	}
 #endif
 }
@@ -725,9 +693,6 @@ static int64_t zest(const endd *a, const endd *b, int L, int step, unsigned m)
 ** the blending error converges only inside that radius), and the depth blend
 ** within 2^-14 of the distance term B / w (keeps the order of surfaces where
 ** they meet: a relative depth error of 6e-5). */
-#ifdef PS_DEBUG
-static int ps_dbg_row;
-#endif
 static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, int64_t dfold, int64_t *err)
 {
 	int64_t est[3], zt;
@@ -739,35 +704,6 @@ static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, i
 	** e3^2 / e1 proved unreliable, README "The hybrid criterion"), with a
 	** safety of 5 / 4 */
 	*err = (m == 1 ? est[0] : est[1]) + (m == 1 ? est[0] : est[1]) / 4;
-#ifdef PS_DEBUG
-	{
-		static int shown;
-		if (L >= 4 && shown < 12 && !a->sing && !b->sing && a->x < 60 * 65536 && ps_dbg_row == 120) {
-			int k;
-			shown++;
-			fprintf(stderr, "L %d:", L);
-			for (k = 0; k < 3; k++)
-				fprintf(stderr, " [D %lld Ld0 %lld Ld1 %lld LLe0 %lld LLe1 %lld]", (long long)((int64_t)b->n[k] - a->n[k]) >> 10,
-				        (long long)(a->n1[k] * L) >> 10, (long long)(b->n1[k] * L) >> 10, (long long)(a->n2[k] * L * L) >> 10, (long long)(b->n2[k] * L * L) >> 10);
-			fprintf(stderr, " x %lld -> %lld\n", (long long)(a->x >> 16), (long long)(b->x >> 16));
-		}
-	}
-	{
-		static long rf, re, rz, ok;
-		int why = (int64_t)L * PL_Q16_ONE > dfold ? 1 : *err > h->tol ? 2 :
-		          zest(a, b, L, step, m) > (int64_t)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14) ? 3 : 0;
-		if (why == 1) rf++; else if (why == 2) re++; else if (why == 3) rz++; else ok++;
-		if (ps_dbg_row == 120 && L > 15 && L < 20)
-			fprintf(stderr, "udata L %d du %lld Lu1a %lld Lu1b %lld LLu2a %lld LLu2b %lld | dv %lld Lv1a %lld Lv1b %lld LLv2a %lld LLv2b %lld\n", L, (long long)((int64_t)b->u - a->u), (long long)(a->u1 * L), (long long)(b->u1 * L), (long long)(a->u2 * L * L), (long long)(b->u2 * L * L),
-			        (long long)((int64_t)b->v - a->v), (long long)(a->v1 * L), (long long)(b->v1 * L), (long long)(a->v2 * L * L), (long long)(b->v2 * L * L));
-		if (ps_dbg_row == 120 && L > 15 && L < 20)
-			fprintf(stderr, "zdata L %d D %lld Ld0 %lld Ld1 %lld LLe0 %lld LLe1 %lld\n", L, (long long)(b->z - a->z), (long long)(a->z1 * L), (long long)(b->z1 * L), (long long)(a->z2 * L * L), (long long)(b->z2 * L * L));
-		if (ps_dbg_row == 120)
-			fprintf(stderr, "row120 x %lld..%lld L %d why %d e %lld tol %lld dfold %lld zest %lld zt %lld sing %d %d\n", (long long)(a->x >> 16), (long long)(b->x >> 16), L, why, (long long)*err, (long long)h->tol, (long long)(dfold == INT64_MAX ? -1 : dfold >> 16), (long long)zest(a, b, L, step, m), (long long)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14), a->sing, b->sing);
-		if (((rf + re + rz + ok) & 4095) == 0)
-			fprintf(stderr, "accept: fold %ld err %ld depth %ld ok %ld (L %d e %lld z %lld zt %lld)\n", rf, re, rz, ok, L, (long long)*err, (long long)zest(a, b, L, step, m), (long long)((uint64_t)(a->zb > b->zb ? b->zb : a->zb) >> 14));
-	}
-#endif
 	if ((int64_t)L * PL_Q16_ONE > dfold)
 		return 0;
 	if (*err > h->tol)
@@ -800,9 +736,6 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	xs = ltr ? p0 : p1;
 	xe = ltr ? p1 : p0;
 	n = (xe - xs) * step;
-#ifdef PS_DEBUG
-	ps->dbg_ends = 0;
-#endif
 	if (n <= 2 && h->adaptive) {
 		/* a span of at most three pixels: every pixel exactly (cheaper than ends) */
 		ps_pixels(ps, pc, sp);
@@ -851,9 +784,6 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			if (d < dfold)
 				dfold = d;
 		}
-#ifdef PS_DEBUG
-		ps_dbg_row = ps->y;
-#endif
 		if (L > 1 && ps_hidden_px(ps, pc, ltr ? xc0 : xt + 1, ltr ? xt : xc0 + 1)) {
 			/* every pixel of the subspan is behind what the row already holds */
 			cur = *top;
@@ -911,26 +841,8 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		}
 	}
 	emit_exact(ps, pc, &cur, xe);
-#ifdef PS_DEBUG
-	{
-		static long spans, ends, px, hist[8];
-		spans++;
-		px += n + 1;
-		hist[n < 2 ? 0 : n < 4 ? 1 : n < 8 ? 2 : n < 16 ? 3 : n < 32 ? 4 : n < 64 ? 5 : 6]++;
-		ends += ps->dbg_ends;
-		if ((spans & 1023) == 0)
-			fprintf(stderr, "spans %ld ends %ld px %ld; by length <2 %ld <4 %ld <8 %ld <16 %ld <32 %ld <64 %ld more %ld\n", spans, ends, px, hist[0], hist[1], hist[2], hist[3], hist[4], hist[5], hist[6]);
-	}
-#endif
 	return;
 pixels:
-#ifdef PS_DEBUG
-	{
-		static long np;
-		if ((++np & 63) == 0)
-			fprintf(stderr, "pixels fallback %ld (stack %d L?)\n", np, sp_n);
-	}
-#endif
 	{
 		/* fall back to exact pixels from cur to the end */
 		ps_span rest = *sp;

@@ -3,9 +3,6 @@
 ** pieces in the pool, one scan line at a time, opaque fragments into the line
 ** depth buffer, then the transparent ones back to front. */
 #include "psurf.h"
-#ifdef PS_DEBUG
-#include <stdio.h>
-#endif
 
 /* A transparent span waiting for the back-to-front pass. */
 typedef struct ps_tspan {
@@ -554,22 +551,6 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 			}
 			if ((err = ps.naa > 1 ? run_row_aa(&ps) : run_row(&ps)))
 				return err;
-#ifdef PS_DEBUG
-			{
-				static uint32_t maxu;
-				uint16_t hh;
-				int na = 0, ns = 0;
-				for (hh = ps.active; hh; hh = ((const ps_piece *)pl_pool_ptr(&ps.pool, hh))->next) {
-					na++;
-					if (((const ps_piece *)pl_pool_ptr(&ps.pool, hh))->sil)
-						ns++;
-				}
-				if (ps.pool.used > maxu) {
-					maxu = ps.pool.used;
-					fprintf(stderr, "pool peak %u units (%u B, carved %u) at row %d: %d pieces, %d with silhouettes; scratch %zu piece %zu\n", maxu, maxu * 16, ps.pool.units, y, na, ns, sb, sizeof(ps_piece));
-				}
-			}
-#endif
 			retire(&ps, (y + ps.ys.step) * ps.naa);
 		}
 	}

@@ -226,7 +226,6 @@ struct psurf {
 	size_t xscr_bytes;
 	/* statistics (debug, tests) */
 	uint32_t n_pair_bad, n_newton_fail, n_loops;
-	long dbg_ends;
 	void *mctx;                      /* the method's own state */
 };
 

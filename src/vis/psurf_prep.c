@@ -3,14 +3,7 @@
 ** regions. Runs when a patch enters the active set; nothing here depends on the
 ** row, so every pass builds the same pieces. */
 #include "psurf.h"
-#ifdef PS_DEBUG
-#include <stdio.h>
-extern char *getenv(const char *);
-extern int atoi(const char *);
-#define DBG(...) fprintf(stderr, __VA_ARGS__)
-#else
 #define DBG(...) ((void)0)
-#endif
 
 typedef int64_t net[4][4][3];     /* P-space control points, Q32 */
 
@@ -527,16 +520,6 @@ static int sil_correct(const pl_fpatch *fp, pl_q30 *u, pl_q30 *v, pl_fpoint *f, 
 		int32_t du, dv;
 		pl_fpatch_eval(fp, *u, *v, 2, f);
 		ps_sil_grad(f, &S, &Su, &Sv);
-#ifdef PS_DEBUG
-		static int dbgn; if (dbgn++ < 400) {
-			pl_fpoint f2; int64_t S2, a2, b2, S3;
-			pl_fpatch_eval(fp, *u + 1024 * 64, *v, 2, &f2);
-			ps_sil_grad(&f2, &S2, &a2, &b2);
-			pl_fpatch_eval(fp, *u, *v + 1024 * 64, 2, &f2);
-			ps_sil_grad(&f2, &S3, &a2, &b2);
-			DBG("corr it %d (%f %f) S %lld Su %lld Sv %lld  fd %lld %lld\n", it, *u / 1073741824.0, *v / 1073741824.0, (long long)S, (long long)Su, (long long)Sv, (long long)((S2 - S) * 16384), (long long)((S3 - S) * 16384));
-		}
-#endif
 		g[0] = S;
 		g[1] = Su;
 		g[2] = Sv;
@@ -817,25 +800,6 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 		pc->regsign = neg ? 0 : 1;
 		return 0;
 	}
-#ifdef PS_DEBUG
-	{
-		static int dn;
-		if (dn++ < 3) {
-			int64_t co[9]; int q, n2 = edge_coeffs((const int64_t (*)[9])sc->raw, 1, fp->collapsed, co);
-			for (q = 0; q <= 8; q++) {
-				pl_q30 t = (pl_q30)(q * (PL_Q30_ONE / 8));
-				pl_fpoint ff; int64_t S, a1, b1;
-				/* Bernstein value by de Casteljau in "double" via integers */
-				int64_t qq[9]; int ii, kk;
-				for (ii = 0; ii <= n2; ii++) qq[ii] = co[ii];
-				for (kk = 1; kk <= n2; kk++) for (ii = 0; ii <= n2 - kk; ii++) qq[ii] = qq[ii] + pl_fsar(pl_fsar(qq[ii + 1] - qq[ii], 20) * (t >> 10), 0);
-				pl_fpatch_eval(fp, PL_Q30_ONE, t, 2, &ff);
-				ps_sil_grad(&ff, &S, &a1, &b1);
-				DBG("edge1 t %d/8: bern %lld  S %lld raw8 %lld co %lld\n", q, (long long)qq[0], (long long)S, (long long)sc->raw[8][q], (long long)co[q]);
-			}
-		}
-	}
-#endif
 	/* contour ends on the boundary */
 	for (e = 0; e < 4; e++) {
 		int64_t co[9];
@@ -949,15 +913,6 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 		if (cur != 0)
 			{ DBG("prep_sil fail line %d\n", __LINE__); return 1; }
 		hdr.narc = (uint16_t)narc;
-#ifdef PS_DEBUG
-		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID"))) {
-			for (k = 0; k < nend; k++)
-				DBG("sil end %d: edge %u beta %lld uv %lld %lld arc %d rl %d\n", k, sc->end_beta[k] / PS_BETA_EDGE,
-				    (long long)(sc->end_beta[k] % PS_BETA_EDGE) * 10000 / PS_BETA_EDGE, (long long)sc->end_u[k] * 10000 / PL_Q30_ONE,
-				    (long long)sc->end_v[k] * 10000 / PL_Q30_ONE, sc->end_arc[k], hdr.rl[k + 1]);
-			DBG("orient %d lev %d s0 %d t0 %d\n", pc->orient, pc->lev, pc->s0, pc->t0);
-		}
-#endif
 		/* signs: region 0 from a boundary point in it, the others alternate */
 		{
 			/* without contour ends on the border the whole border is region 0 */

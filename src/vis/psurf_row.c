@@ -2,14 +2,7 @@
 ** scan shares: Newton on a pixel (eq. 6.1), the first pixel next to a fold, the
 ** derivatives along the row, exact normals and depths. */
 #include "psurf.h"
-#ifdef PS_DEBUG
-#include <stdio.h>
-extern char *getenv(const char *);
-extern int atoi(const char *);
-#define DBG(...) fprintf(stderr, __VA_ARGS__)
-#else
 #define DBG(...) ((void)0)
-#endif
 
 static inline int sgn64(int64_t v)
 {
@@ -316,10 +309,6 @@ int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order
 		if (it > 0 || !evaluated)
 			pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
 		if (side && it > 0 && ps_sign_s(&p->f) == -side) {
-#ifdef PS_DEBUG
-			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")) && (!getenv("PS_DBG_X") || x >> 16 == atoi(getenv("PS_DBG_X"))))
-				DBG("  solve it %d: crossed the fold at uv %lld %lld\n", it, (long long)p->u * 10000 / PL_Q30_ONE, (long long)p->v * 10000 / PL_Q30_ONE);
-#endif
 			/* crossed the fold: back half way */
 			p->u = pu + (pl_q30)(((int64_t)p->u - pu) / 2);
 			p->v = pv + (pl_q30)(((int64_t)p->v - pv) / 2);
@@ -332,10 +321,6 @@ int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order
 		near = !ok && bits > 10 && ps_small(pc, r.h, r.w, 10) && ps_small(pc, r.g, r.w, 10);
 		if (near && last)
 			return 0;        /* the evaluation's noise allows no better */
-#ifdef PS_DEBUG
-		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")) && (!getenv("PS_DBG_X") || x >> 16 == atoi(getenv("PS_DBG_X"))))
-			DBG("  solve it %d uv %lld %lld h %lld g %lld w %lld sign %d side %d\n", it, (long long)p->u * 10000 / PL_Q30_ONE, (long long)p->v * 10000 / PL_Q30_ONE, (long long)r.h, (long long)r.g, (long long)r.w, ps_sign_s(&p->f), side);
-#endif
 		if (newton_step(&r, &du, &dv))
 			return ok || near ? 0 : -1;
 		/* trust region: a quarter of the parameter range */
@@ -723,10 +708,6 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 		if (du < -PL_Q30_ONE / 16) du = -PL_Q30_ONE / 16;
 		if (dv > PL_Q30_ONE / 16) dv = PL_Q30_ONE / 16;
 		if (dv < -PL_Q30_ONE / 16) dv = -PL_Q30_ONE / 16;
-#ifdef PS_DEBUG
-		if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-			DBG("   it %d uv %lld %lld g %lld S %lld du %d dv %d\n", it, (long long)u * 10000 / PL_Q30_ONE, (long long)v * 10000 / PL_Q30_ONE, (long long)g, (long long)S, du, dv);
-#endif
 		u = clamp01((int64_t)u + du);
 		v = clamp01((int64_t)v + dv);
 		/* converged: within 2^-12 pixel, or at the resolution of the piece's
@@ -863,17 +844,9 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 		for (k = 0; k < sl->nsilp; k++) {
 			const ps_silp *sp = &ps_sil_pieces(sl)[k];
 			rend r;
-#ifdef PS_DEBUG
-			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-				DBG("silp %d: rows %d..%d arc %d first %d n %d inc %d\n", k, sp->r0, sp->r1, sp->arc, sp->first, sp->n, sp->inc);
-#endif
 			if (y < sp->r0 || y > sp->r1 || ne + 2 > PS_MAX_ENDS)
 				continue;
 			if (sil_cross(ps, pc, sl, sp, &r)) {
-#ifdef PS_DEBUG
-				if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-					DBG("  sil_cross failed\n");
-#endif
 				continue;
 			}
 			r.reg = sl->arc[sp->arc].reg[0];
@@ -882,13 +855,6 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			ends[ne++] = r;
 		}
 	}
-#ifdef PS_DEBUG
-	if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW"))) {
-		int q;
-		for (q = 0; q < ne; q++)
-			DBG("id6 row80 end: x %lld dir %d kind %d reg %d uv %lld %lld\n", (long long)(ends[q].x * 1000 / 65536), ends[q].dir, ends[q].kind, ends[q].reg, (long long)ends[q].u * 1000 / PL_Q30_ONE, (long long)ends[q].v * 1000 / PL_Q30_ONE);
-	}
-#endif
 	/* per region: ends by x, left ends (dir +1) followed by right ends */
 	for (reg = 0; reg < nreg; reg++) {
 		int idx[PS_MAX_ENDS], n = 0, i, j, ok;
@@ -911,21 +877,6 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			if (ends[idx[i + 1]].x - ends[idx[i]].x <= PL_Q16_ONE / 64 &&
 			    ends[idx[i]].dir != ends[idx[i + 1]].dir)
 				ok = 0;
-#ifdef PS_DEBUG
-		{
-			static long cnt[4], tot;
-			int why = (n & 1) ? 2 : !ok ? 1 : 0;
-			for (i = 0; !why && i < n; i++)
-				if (ends[idx[i]].dir != ((i & 1) ? -1 : 1))
-					why = 3;
-			tot++;
-			if (why) {
-				cnt[why]++;
-				if (((cnt[1] + cnt[2] + cnt[3]) & 255) == 0)
-					DBG("trace pairing: ties %ld odd %ld order %ld of %ld (id %u row %d n %d)\n", cnt[1], cnt[2], cnt[3], tot, pc->id, ps->y, n);
-			}
-		}
-#endif
 		for (i = 0; ok && i < n; i++)
 			if (ends[idx[i]].dir != ((i & 1) ? -1 : 1))
 				ok = 0;
@@ -963,10 +914,6 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 			sp.kl = a->kind;
 			sp.kr = b->kind;
 			sp.side = side;
-#ifdef PS_DEBUG
-			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-				DBG("span reg %d ok %d: %lld..%lld kinds %d %d hidden %d\n", reg, ok, (long long)(sp.xl * 1000 >> 16), (long long)(sp.xr * 1000 >> 16), sp.kl, sp.kr, hidden(ps, pc, &sp));
-#endif
 			if (hidden(ps, pc, &sp))
 				continue;
 			ps->xm->span(ps, pc, &sp);
@@ -1068,10 +1015,6 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			err = ps_walk_to(ps, pc, &p, xc, sp->side, 1);
 		}
 		if (err) {
-#ifdef PS_DEBUG
-			if (getenv("PS_DBG_ID") && pc->id == atoi(getenv("PS_DBG_ID")) && ps->y == atoi(getenv("PS_DBG_ROW")))
-				DBG("ps_pixels: start failed kind %d xend %lld xc %lld uv %lld %lld\n", kind, (long long)(xend * 1000 >> 16), (long long)(xc * 1000 >> 16), (long long)p.u * 10000 / PL_Q30_ONE, (long long)p.v * 10000 / PL_Q30_ONE);
-#endif
 			ps->n_newton_fail++;
 			return;
 		}
@@ -1094,31 +1037,6 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 			}
 		}
 		ps_normal(ps, pc, &p.f, n);
-#ifdef PS_DEBUG
-		{
-			/* against the foundation's exact normal at the same (s, t) */
-			const pl_patch *pp = NULL;
-			uint32_t k, id = pc->id;
-			for (k = 0; k < ps->fr->scene->nobj; k++) {
-				const pl_object *o = &ps->fr->scene->obj[k];
-				if (o->patches && id > o->id_base && id <= o->id_base + o->patches->n)
-					pp = &o->patches->patch[id - o->id_base - 1];
-			}
-			if (pp) {
-				pl_q30 s1, t1;
-				pl_nvec3 nn;
-				ps_patch_st(pc, p.u, p.v, &s1, &t1);
-				if (pl_patch_normal(pp, s1, t1, &nn) == 0) {
-					int64_t d;
-					nn = pl_camera_dir_to_eye(&ps->fr->cam, nn);
-					d = ((int64_t)nn.x * n[0] + (int64_t)nn.y * n[1] + (int64_t)nn.z * n[2]) >> 30;
-					if (d < 0) d = -d;
-					if (d < PL_Q30_ONE - (PL_Q30_ONE >> 22))
-						DBG("normal mismatch id %u row %d x %d cos %lld (1-cos %lld ppm) kw %d\n", pc->id, ps->y, x, (long long)d, (long long)((PL_Q30_ONE - d) * 1000000 / PL_Q30_ONE), pc->kw);
-				}
-			}
-		}
-#endif
 		ps_frag(ps, pc, x, ps_depth(ps, pc, &p.f), n, p.u, p.v);
 		if (x == xe)
 			break;
