@@ -61,6 +61,14 @@ int pl_shader_init(pl_shader *sh, const pl_lighting *l, const pl_camera *cam);
 void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
                     pl_vec3 p, pl_c15 out[3]);
 
+/* The unit direction from eye-space point e towards the eye ((0, 0, 1) at the
+** eye itself). */
+pl_nvec3 pl_shade_view_dir(pl_vec3 e);
+
+/* pl_shade_point() at eye-space point e, seen from the eye, with n turned to
+** face the viewer (the polygon methods' colour at a vertex or a pixel). */
+void pl_shade_facing(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_vec3 e, pl_c15 out[3]);
+
 /* pl_shade_point() with a visibility per light (shadows, Coviak 1981, 3.2.2):
 ** light i's diffuse and specular terms are scaled by light_vis[i] (Q2.30 in
 ** [0, 1]; 0 = in shadow, 1 = lit, fractions from filtering), the ambient term

@@ -56,6 +56,22 @@ void pl_shade_point(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nv
 	pl_shade_point_lit(sh, m, n, v, p, NULL, out);
 }
 
+pl_nvec3 pl_shade_view_dir(pl_vec3 e)
+{
+	pl_q30 u[3];
+	if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
+		return (pl_nvec3){ 0, 0, PL_Q30_ONE };
+	return (pl_nvec3){ u[0], u[1], u[2] };
+}
+
+void pl_shade_facing(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_vec3 e, pl_c15 out[3])
+{
+	pl_nvec3 v = pl_shade_view_dir(e);
+	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
+		n = (pl_nvec3){ -n.x, -n.y, -n.z };
+	pl_shade_point(sh, m, n, v, e, out);
+}
+
 void pl_shade_point_lit(const pl_shader *sh, const pl_material *m, pl_nvec3 n, pl_nvec3 v,
                         pl_vec3 p, const pl_q30 *light_vis, pl_c15 out[3])
 {

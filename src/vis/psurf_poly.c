@@ -85,24 +85,6 @@ int ps_face_rows(const psurf *ps, const pl_object *o, uint32_t f, int32_t *y0, i
 	return 0;
 }
 
-/* The unit view direction at eye-space point e (towards the eye). */
-static pl_nvec3 view_at(pl_vec3 e)
-{
-	pl_q30 u[3];
-	if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
-		return (pl_nvec3){ 0, 0, PL_Q30_ONE };
-	return (pl_nvec3){ u[0], u[1], u[2] };
-}
-
-static void shade_at(const pl_frame *fr, const pl_material *m, pl_nvec3 n, pl_vec3 e,
-                     pl_c15 out[3])
-{
-	pl_nvec3 v = view_at(e);
-	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
-		n = (pl_nvec3){ -n.x, -n.y, -n.z };
-	pl_shade_point(&fr->shader, m, n, v, e, out);
-}
-
 static int add_tri(psurf *ps, const struct ps_tri *proto, const pl_clip_vert *cv,
                    const int32_t (*xy)[2], const pl_q16 *w, int i0, int i1, int i2)
 {
@@ -199,7 +181,7 @@ int ps_enter_face(psurf *ps, const pl_object *o, uint32_t f)
 		cv[i].a[A_N + 2] = ne.z;
 		if (fr->shade_mesh == PL_SHADE_GOURAUD) {
 			pl_c15 col[3];
-			shade_at(fr, &fr->scene->mat[proto.mat], ne, e[i], col);
+			pl_shade_facing(&fr->shader, &fr->scene->mat[proto.mat], ne, e[i], col);
 			cv[i].a[A_RGB] = col[0] << 15;
 			cv[i].a[A_RGB + 1] = col[1] << 15;
 			cv[i].a[A_RGB + 2] = col[2] << 15;
@@ -214,7 +196,7 @@ int ps_enter_face(psurf *ps, const pl_object *o, uint32_t f)
 		pl_vec3 ce = pl_vec3_make((pl_q16)(c[0] / n), (pl_q16)(c[1] / n), (pl_q16)(c[2] / n));
 		pl_mesh_face_normal(m, f, &nf);
 		ne = pl_camera_dir_to_eye(&fr->cam, nf);
-		v = view_at(ce);
+		v = pl_shade_view_dir(ce);
 		if ((int64_t)ne.x * v.x + (int64_t)ne.y * v.y + (int64_t)ne.z * v.z < 0)
 			ne = (pl_nvec3){ -ne.x, -ne.y, -ne.z };
 		proto.fn[0] = ne.x;

@@ -290,25 +290,6 @@ static inline int grow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32
 	return need <= *cap ? 0 : grow_slow(w, h, ptr, cap, need);
 }
 
-/* The unit view direction at eye-space point e (towards the eye). */
-static pl_nvec3 view_at(pl_vec3 e)
-{
-	pl_q30 u[3];
-	if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
-		return (pl_nvec3){ 0, 0, PL_Q30_ONE };
-	return (pl_nvec3){ u[0], u[1], u[2] };
-}
-
-/* Final colour at eye point e with eye normal n (turned to face the viewer). */
-static void shade_at(const pl_frame *fr, const pl_material *m, pl_nvec3 n, pl_vec3 e,
-                     pl_c15 out[3])
-{
-	pl_nvec3 v = view_at(e);
-	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
-		n = (pl_nvec3){ -n.x, -n.y, -n.z };
-	pl_shade_point(&fr->shader, m, n, v, e, out);
-}
-
 static int attr_kind(pl_shading mode, int patch)
 {
 	switch (mode) {
@@ -643,7 +624,7 @@ static void patch_flat_colour(wk *w, const finfo *fi, const wvert *v0, const wve
 		nw = (pl_nvec3){ 0, 0, PL_Q30_ONE };
 	if (pl_camera_to_eye(&fr->cam, pt.d[0][0], &pe))
 		pe = pl_vec3_make(0, 0, -PL_Q16_ONE);
-	shade_at(fr, &fr->scene->mat[fi->mat], pl_camera_dir_to_eye(&fr->cam, nw), pe, out);
+	pl_shade_facing(&fr->shader, &fr->scene->mat[fi->mat], pl_camera_dir_to_eye(&fr->cam, nw), pe, out);
 }
 
 /* Adds the fan v[0], v[i], v[i + 1] of a convex polygon (m >= 3 projected
@@ -878,7 +859,7 @@ static void vert_attrs(const wk *w, const finfo *fi, pl_vec3 e, pl_nvec3 n, cons
 	switch (attr_kind(fi->mode, fi->patch != NULL)) {
 	case AT_RGB: {
 		pl_c15 c[3];
-		shade_at(w->fr, &w->sc->mat[fi->mat], n, e, c);
+		pl_shade_facing(&w->fr->shader, &w->sc->mat[fi->mat], n, e, c);
 		a[0] = c[0] * 32768;
 		a[1] = c[1] * 32768;
 		a[2] = c[2] * 32768;
@@ -1070,7 +1051,7 @@ static int enter_face(wk *w, uint32_t o, uint32_t f)
 			c[2] += e[i].z;
 		}
 		pl_mesh_face_normal(m, f, &nf);
-		shade_at(fr, &w->sc->mat[fi.mat], pl_camera_dir_to_eye(&fr->cam, nf),
+		pl_shade_facing(&fr->shader, &w->sc->mat[fi.mat], pl_camera_dir_to_eye(&fr->cam, nf),
 		         pl_vec3_make((pl_q16)(c[0] / n), (pl_q16)(c[1] / n), (pl_q16)(c[2] / n)), fi.flat);
 		fi.have_flat = 1;
 	}

@@ -296,25 +296,6 @@ static int draw_poly(zbuf *zb, const pl_clip_vert *in, int n, const tri_info *ti
 	return 0;
 }
 
-/* The unit view direction at eye-space point e (towards the eye). */
-static pl_nvec3 view_at(pl_vec3 e)
-{
-	pl_q30 u[3];
-	if (pl_normalize_q30(-e.x, -e.y, -e.z, u))
-		return (pl_nvec3){ 0, 0, PL_Q30_ONE };
-	return (pl_nvec3){ u[0], u[1], u[2] };
-}
-
-/* Final colour at an eye-space point with eye-space normal n (turned to face v). */
-static void shade_at(const pl_frame *fr, const pl_material *m, pl_nvec3 n, pl_vec3 e,
-                     pl_c15 out[3])
-{
-	pl_nvec3 v = view_at(e);
-	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
-		n = (pl_nvec3){ -n.x, -n.y, -n.z };
-	pl_shade_point(&fr->shader, m, n, v, e, out);
-}
-
 /* Fills a clip vertex: eye position, eye normal, colour for Gouraud, (s, t). */
 static void make_vert(const pl_frame *fr, const tri_info *ti, pl_vec3 pe, pl_nvec3 ne,
                       const pl_q30 *st, pl_clip_vert *cv)
@@ -326,7 +307,7 @@ static void make_vert(const pl_frame *fr, const tri_info *ti, pl_vec3 pe, pl_nve
 	cv->a[A_RGB] = cv->a[A_RGB + 1] = cv->a[A_RGB + 2] = 0;
 	if (ti->mode == PL_SHADE_GOURAUD) {
 		pl_c15 c[3];
-		shade_at(fr, ti->mat, ne, pe, c);
+		pl_shade_facing(&fr->shader, ti->mat, ne, pe, c);
 		cv->a[A_RGB] = c[0] << 15;
 		cv->a[A_RGB + 1] = c[1] << 15;
 		cv->a[A_RGB + 2] = c[2] << 15;
@@ -337,7 +318,7 @@ static void make_vert(const pl_frame *fr, const tri_info *ti, pl_vec3 pe, pl_nve
 
 static void set_flat(const pl_frame *fr, tri_info *ti, pl_nvec3 nw, pl_vec3 centre_eye)
 {
-	pl_nvec3 n = pl_camera_dir_to_eye(&fr->cam, nw), v = view_at(centre_eye);
+	pl_nvec3 n = pl_camera_dir_to_eye(&fr->cam, nw), v = pl_shade_view_dir(centre_eye);
 	if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
 		n = (pl_nvec3){ -n.x, -n.y, -n.z };
 	pl_shade_point(&fr->shader, ti->mat, n, v, centre_eye, ti->rgb);
