@@ -71,12 +71,19 @@ void pl_fpatch_edge(const pl_fpatch *f, int e, int32_t ec[3][4]);
 /* v(u) and v'(u) of a cubic with power coefficients q (|q| < 2^26). */
 static inline void pl_fcubic_eval(const int32_t q[4], pl_q30 u, int32_t *v, int32_t *dv);
 
-/* floor(v / 2^n) without branches (the same value as pl_asr64). */
+/* floor(v / 2^n) without branches (the same value as pl_asr64). GCC and clang
+** define >> of a negative value as the arithmetic shift (GCC manual,
+** "Integers implementation"): one instruction instead of five; other compilers
+** get the portable form. */
 static inline int64_t pl_fsar(int64_t v, unsigned n)
 {
+#if defined(__GNUC__)
+	return v >> n;
+#else
 	uint64_t u = (uint64_t)v, m = (uint64_t)0 - (u >> 63);
 	uint64_t r = ((u ^ m) >> n) ^ m;
 	return r >> 63 ? -(int64_t)(~r) - 1 : (int64_t)r;
+#endif
 }
 
 /* a * u / 2^30 for u in Q2.30, rounded to nearest (ties up); the caller keeps
@@ -86,8 +93,13 @@ static inline int64_t pl_fsar(int64_t v, unsigned n)
 ** pl_fsar(a * u + 2^29, 30) in three instructions. */
 static inline int32_t pl_fmul(int32_t a, int32_t u)
 {
+#if defined(__GNUC__)
+	/* the arithmetic shift (see pl_fsar): the same value */
+	return (int32_t)(((int64_t)a * u + ((int64_t)1 << 29)) >> 30);
+#else
 	uint64_t t = (uint64_t)((int64_t)a * u) + (((uint64_t)1 << 62) + ((uint64_t)1 << 29));
 	return (int32_t)((int64_t)(t >> 30) - ((int64_t)1 << 32));
+#endif
 }
 
 static inline void pl_fcubic_eval(const int32_t q[4], pl_q30 u, int32_t *v, int32_t *dv)

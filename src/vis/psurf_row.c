@@ -983,7 +983,8 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	int ltr, kind, fkind;
 	ps_pt p;
 	int64_t xend, xfar;
-	pl_q30 ufar, vfar;
+	pl_q30 ufar, vfar, hu[3] = { 0, 0, 0 }, hv[3] = { 0, 0, 0 };
+	int nh = 0;                       /* solved pixels so far (hu, hv: the last three) */
 	if (p0 < 0)
 		p0 = 0;
 	if (p1 > ps->fr->width - 1)
@@ -1030,12 +1031,38 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 				err = ps_from_fold(ps, pc, ufar, vfar, xfar, xc, sp->side, 1, &q);
 				if (!err)
 					p = q;
+			} else if (nh >= 2) {
+				/* scan-line coherence along the row: the previous pixels' (u, v)
+				** extrapolated (quadratically from three, linearly from two) land
+				** within far less than the first-order prediction's u'' / 2, so
+				** Newton usually converges from the first evaluation */
+				ps_pt q = p;
+				int64_t pu, pv;
+				if (nh >= 3) {
+					pu = 3 * ((int64_t)hu[0] - hu[1]) + hu[2];
+					pv = 3 * ((int64_t)hv[0] - hv[1]) + hv[2];
+				} else {
+					pu = 2 * (int64_t)hu[0] - hu[1];
+					pv = 2 * (int64_t)hv[0] - hv[1];
+				}
+				q.u = (pl_q30)(pu < 0 ? 0 : pu > PL_Q30_ONE ? PL_Q30_ONE : pu);
+				q.v = (pl_q30)(pv < 0 ? 0 : pv > PL_Q30_ONE ? PL_Q30_ONE : pv);
+				err = ps_solve_bits(ps, pc, xc, 1, sp->side, 4, 14, 0, &q);
+				if (!err)
+					p = q;
 			}
 			if (err && ps_walk_to(ps, pc, &p, xc, sp->side, 1)) {
 				ps->n_newton_fail++;
 				break;
 			}
 		}
+		hu[2] = hu[1];
+		hv[2] = hv[1];
+		hu[1] = hu[0];
+		hv[1] = hv[0];
+		hu[0] = p.u;
+		hv[0] = p.v;
+		nh++;
 		ps_normal(ps, pc, &p.f, n);
 		ps_frag(ps, pc, x, ps_depth(ps, pc, &p.f), n, p.u, p.v);
 		if (x == xe)
