@@ -152,6 +152,8 @@ typedef struct wk {
 	pl_pool pool;
 	uint32_t n;                 /* dice */
 	int32_t *bw;                /* 8 weights per dice parameter: B_k, B_k' / 3 */
+	pl_vec3 (*eye)[4];          /* eye-space control points of patch eye_of */
+	const pl_patch *eye_of;     /* (one patch's cells enter in a run: they hit) */
 	uint32_t *obj_first;        /* first primitive of each object, nobj + 1 */
 	pl_nvec3 **cn;              /* per object: corner normals, or NULL */
 	/* arrays in the pool */
@@ -975,18 +977,18 @@ static int poly_rows(const wk *w, const pl_vec3 *e, int n, int32_t *y0, int32_t 
 	return 0;
 }
 
-/* Rows of a patch from its control hull (one row of margin for the rounding of
-** grid points); the whole image when the hull leaves the projectable region. */
-static int patch_hull_rows(const wk *w, const pl_patch *p, int32_t *y0, int32_t *y1, int *clip)
+/* Rows of a patch from its eye-space control hull (one row of margin for the
+** rounding of grid points); the whole image when the hull leaves the
+** projectable region. */
+static void hull_rows(const wk *w, const pl_vec3 e[4][4], int32_t *y0, int32_t *y1, int *clip)
 {
 	pl_q16 ymin = PL_Q16_MAX, ymax = PL_Q16_MIN;
 	int i, j;
 	*clip = 0;
 	for (i = 0; i < 4; i++)
 		for (j = 0; j < 4; j++) {
-			pl_vec3 e = fast_eye(&w->fr->cam, p->b[i][j]);
 			pl_q16 y;
-			if (fast_y(&w->fr->cam, e, &y)) {
+			if (fast_y(&w->fr->cam, e[i][j], &y)) {
 				*clip = 1;
 				continue;
 			}
@@ -996,11 +998,10 @@ static int patch_hull_rows(const wk *w, const pl_patch *p, int32_t *y0, int32_t 
 	if (*clip) {
 		*y0 = 0;
 		*y1 = w->fr->height - 1;
-		return 0;
+		return;
 	}
 	*y0 = row_first(w, ymin) - 1;
 	*y1 = row_last(w, ymax) + 1;
-	return 0;
 }
 
 static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
@@ -1017,8 +1018,14 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 			return err;
 		return poly_rows(w, e, n, y0, y1);
 	} else {
-		int clip;
-		return patch_hull_rows(w, &ob->patches->patch[i], y0, y1, &clip);
+		pl_vec3 e[4][4];
+		const pl_patch *p = &ob->patches->patch[i];
+		int clip, a, b;
+		for (a = 0; a < 4; a++)
+			for (b = 0; b < 4; b++)
+				e[a][b] = fast_eye(&w->fr->cam, p->b[a][b]);
+		hull_rows(w, (const pl_vec3 (*)[4])e, y0, y1, &clip);
+		return 0;
 	}
 }
 
@@ -1141,12 +1148,26 @@ static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 ** 0, or 1 when a point cannot be projected (the patch must be clipped). */
 typedef int64_t eye_cp[4][4][3];   /* [a across][b along][xyz], eye space */
 
-static void eye_points(const wk *w, const wpatch *ps, eye_cp P)
+/* The eye-space control points of patch p, from the one-patch cache. */
+static const pl_vec3 (*patch_eye(wk *w, const pl_patch *p))[4]
 {
+	int i, j;
+	if (w->eye_of != p) {
+		for (i = 0; i < 4; i++)
+			for (j = 0; j < 4; j++)
+				w->eye[i][j] = fast_eye(&w->fr->cam, p->b[i][j]);
+		w->eye_of = p;
+	}
+	return (const pl_vec3 (*)[4])w->eye;
+}
+
+static void eye_points(wk *w, const wpatch *ps, eye_cp P)
+{
+	const pl_vec3 (*e)[4] = patch_eye(w, ps->p);
 	int a, b;
 	for (a = 0; a < 4; a++)
 		for (b = 0; b < 4; b++) {
-			pl_vec3 q = fast_eye(&w->fr->cam, ps->dir ? ps->p->b[b][a] : ps->p->b[a][b]);
+			pl_vec3 q = ps->dir ? e[b][a] : e[a][b];
 			P[a][b][0] = q.x;
 			P[a][b][1] = q.y;
 			P[a][b][2] = q.z;
@@ -1333,7 +1354,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	const pl_patch *p = &ob->patches->patch[q];
 	uint32_t n = w->n, i, j, nc = 0, th = 0, nh;
 	int32_t H = w->fr->height;
-	int err, clip;
+	int clip;
 	int32_t hy0, hy1;
 	wpatch tmp, *ps;
 	int16_t *cy0 = NULL;
@@ -1342,8 +1363,7 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 	tmp.p = p;
 	tmp.id = (uint16_t)(ob->id_base + 1 + q);
 	tmp.mat = ob->patches->patch_mat ? ob->patches->patch_mat[q] : ob->patches->mat;
-	if ((err = patch_hull_rows(w, p, &hy0, &hy1, &clip)))
-		return err;
+	hull_rows(w, patch_eye(w, p), &hy0, &hy1, &clip);
 	tmp.clip = (uint8_t)(clip || w->sink);
 	if (!clip) {
 		/* first rows of the grid points (two lines at a time), then of the
@@ -2968,6 +2988,9 @@ static int setup(wk *w, pl_frame *fr)
 		return PL_ERR_NOMEM;
 	for (k = 0; k <= w->n; k++)
 		bern_weights(pl_dice_param(k, w->n), w->bw + 8 * k);
+	w->eye = pl_arena_array(fr->arena, 4, sizeof *w->eye);
+	if (!w->eye)
+		return PL_ERR_NOMEM;
 	if ((err = pl_yscan_init(&w->ys, fr, total, prim_rows, w)))
 		return err;
 	pl_pool_init(&w->pool, fr->arena);
@@ -3072,7 +3095,8 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 			                         PL_POOL_UNIT);
 		}
 	}
-	b += cn + ((size_t)n + 1) * 8 * sizeof(int32_t) + pl_yscan_bytes(fr, total);
+	b += cn + ((size_t)n + 1) * 8 * sizeof(int32_t) + 16 * sizeof(pl_vec3) + PL_ARENA_ALIGN +
+	     pl_yscan_bytes(fr, total);
 	pool += faces * ((sizeof(wface) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT) +
 	        edges * ((sizeof(wedge) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT);
 	/* the AEL, pending heap and present set, grown by doubling */
