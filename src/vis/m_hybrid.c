@@ -539,6 +539,47 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 		fb = (int64_t)b->n[0] * vb[0] + (int64_t)b->n[1] * vb[1] + (int64_t)b->n[2] * vb[2];
 		face = ps_abs64(fa) > ps_abs64(fb) ? (fa > 0) - (fa < 0) : (fb > 0) - (fb < 0);
 	}
+#ifndef PS_EVIDENCE
+	if (safe && no == 5 && !face && !ps->need_st) {
+		/* the common case, hybrid's quintic: the difference tables stepped by
+		** plain additions (blend_setup proved them safe), one Newton step of
+		** 1 / sqrt for the length, the fragment appended to the chunk */
+		ps_frag(ps, pc, x0, (pl_depth)(a->z >> 16), a->n, a->u, a->v);
+		for (i = 1; i < L; i++) {
+			pl_q30 n[3];
+			int64_t m0, m1, m2, s2, zz;
+			for (k = 0; k < 3; k++) {
+				int64_t *t = an[k];
+				t[0] += t[1];
+				t[1] += t[2];
+				t[2] += t[3];
+				t[3] += t[4];
+				t[4] += t[5];
+			}
+			az[0] += az[1];
+			az[1] += az[2];
+			az[2] += az[3];
+			m0 = clamp64(pl_fsar(an[0][0], FB), (int64_t)3 << 29);
+			m1 = clamp64(pl_fsar(an[1][0], FB), (int64_t)3 << 29);
+			m2 = clamp64(pl_fsar(an[2][0], FB), (int64_t)3 << 29);
+			s2 = pl_fsar(m0 * m0 + m1 * m1 + m2 * m2, 30);
+			if (s2 > PL_Q30_ONE / 2 && s2 < 2 * (int64_t)PL_Q30_ONE) {
+				int64_t r = (3 * (int64_t)PL_Q30_ONE - s2) / 2;
+				n[0] = (pl_q30)clamp64(pl_fsar(m0 * r, 30), PL_Q30_ONE);
+				n[1] = (pl_q30)clamp64(pl_fsar(m1 * r, 30), PL_Q30_ONE);
+				n[2] = (pl_q30)clamp64(pl_fsar(m2 * r, 30), PL_Q30_ONE);
+			} else if (pl_normalize64_q30(m0, m1, m2, n)) {
+				n[0] = a->n[0];
+				n[1] = a->n[1];
+				n[2] = a->n[2];
+			}
+			zz = pl_fsar(az[0], FBZ);
+			ps_frag_next(ps, pc, x0 + step * i,
+			             (pl_depth)(zz < 0 ? 0 : zz > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : zz), n);
+		}
+		return;
+	}
+#endif
 	for (i = 0; i < L; i++) {
 		pl_q30 n[3];
 		int64_t s2, r;

@@ -244,6 +244,23 @@ void ps_frag_rgb(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
                  const pl_c15 rgb[3], pl_q30 u, pl_q30 v);
 /* Flushes the fragment chunk. */
 void ps_flush(psurf *ps);
+/* ps_frag for the next pixel of a run already in the chunk (same piece, no
+** colour, no (s, t), the pixel after the last one in the chunk's direction):
+** appended in place; anything else goes through ps_frag. */
+static inline void ps_frag_next(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3])
+{
+	int32_t i = ps->cn;
+	if (i > 1 && i < PS_CHUNK && ps->cpc == pc && !ps->crgb_on && !ps->need_st &&
+	    x == ps->cx0 + (ps->cdir > 0 ? i : -i) && (uint32_t)x < (uint32_t)ps->fr->width) {
+		ps->cn = i + 1;
+		ps->cz[i] = z;
+		ps->cnrm[3 * i] = n[0];
+		ps->cnrm[3 * i + 1] = n[1];
+		ps->cnrm[3 * i + 2] = n[2];
+		return;
+	}
+	ps_frag(ps, pc, x, z, n, 0, 0);
+}
 
 /* ---- psurf_prep.c: the preprocessor ---- */
 /* Builds the pieces of patch q of patch set ps of object o (ids from id_base)
