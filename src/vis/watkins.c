@@ -536,68 +536,103 @@ static inline int64_t scaled_div(int64_t a, int64_t d, unsigned k, int64_t lim)
 	return clamp64(q * pow2(k) + r * pow2(k) / d, -lim, lim);
 }
 
+/* floor(v / 2^n), and v / 2^n rounded to nearest with ties up (n >= 1). GCC
+** and clang define >> of a negative value as the arithmetic shift (as fast.h's
+** pl_fsar): one instruction; other compilers get pl_asr64(). */
+static inline int64_t sar64(int64_t v, unsigned n)
+{
+#if defined(__GNUC__)
+	return v >> n;
+#else
+	return pl_asr64(v, n);
+#endif
+}
+
+static inline int64_t rnd64(int64_t v, unsigned n)
+{
+	return sar64(v + ((int64_t)1 << (n - 1)), n);
+}
+
 /* Fills the planes of face f from three vertices; returns 0, or 1 when the
 ** triangle has no area at 1/16 pixel (it covers no pixel centre then). Slopes
 ** come from Cramer's rule at 1/16 pixel (y in sub-rows): |dx| < 2^20, |dy| < 2^26
 ** in the guard band, so det < 2^47, depth terms < 2^59 and attribute terms < 2^58. */
-static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
-                       int32_t naa)
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define W_INLINE static inline __attribute__((always_inline))
+#else
+#define W_INLINE static inline
+#endif
+
+W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
+                      int32_t naa)
 {
 	/* y in sub-rows (naa per row): the plane's y unit is one sub-row */
-	int64_t ex1 = pl_rshr64((int64_t)v1->x - v0->x, 12), ey1 = pl_rshr64(((int64_t)v1->y - v0->y) * naa, 12);
-	int64_t ex2 = pl_rshr64((int64_t)v2->x - v0->x, 12), ey2 = pl_rshr64(((int64_t)v2->y - v0->y) * naa, 12);
-	int64_t det = ex1 * ey2 - ex2 * ey1, g[2], ga[6], dxq, dyq;
-	int32_t xr, yr;
+	int64_t ex1 = rnd64((int64_t)v1->x - v0->x, 12), ey1 = rnd64(((int64_t)v1->y - v0->y) * naa, 12);
+	int64_t ex2 = rnd64((int64_t)v2->x - v0->x, 12), ey2 = rnd64(((int64_t)v2->y - v0->y) * naa, 12);
+	int64_t det = ex1 * ey2 - ex2 * ey1, g0, g1, dxq, dyq;
+	int32_t xr, yr, ga[6];
+	uint32_t m;
+	unsigned s;
 	int k;
 	if (det == 0)
 		return 1;
-	xr = (int32_t)clamp64(pl_asr64(v0->x, 16), -32768, 32767);
-	yr = (int32_t)clamp64(pl_asr64(v0->y, 16), -32768, 32767);
+	/* v0 is in the guard band: its pixel fits 16 bits */
+	xr = (int32_t)sar64(v0->x, 16);
+	yr = (int32_t)sar64(v0->y, 16);
 	f->xr = (int16_t)xr;
 	f->yr = (int16_t)yr;
 	/* reference pixel centre - v0, Q16 (within a pixel) */
 	dxq = (int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x;
-	dyq = (int64_t)yr * naa * PL_Q16_ONE + PL_Q16_ONE / 2 - (int64_t)v0->y * naa;
+	dyq = ((int64_t)yr * PL_Q16_ONE - v0->y) * naa + PL_Q16_ONE / 2;
 	{
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
-		unsigned s;
-		g[0] = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
-		g[1] = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 40);
-		s = fit_shift(g, 2, INT32_MAX);
-		f->sh = (uint8_t)s;        /* s <= 9 */
-		f->za = (int32_t)(s ? pl_rshr64(g[0], s) : g[0]);
-		f->zb = (int32_t)(s ? pl_rshr64(g[1], s) : g[1]);
+		uint64_t mz;
+		g0 = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
+		g1 = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 40);
+		/* the shift that brings both into int32 (s <= 9) */
+		mz = (uint64_t)(g0 < 0 ? -g0 : g0) | (uint64_t)(g1 < 0 ? -g1 : g1);
+		s = mz <= (uint64_t)INT32_MAX ? 0u : 33u - (unsigned)__builtin_clzll(mz);
+		f->sh = (uint8_t)s;
+		f->za = (int32_t)(s ? rnd64(g0, s) : g0);
+		f->zb = (int32_t)(s ? rnd64(g1, s) : g1);
 		/* |g| <= 2^40, |dxq| <= 2^16, |dyq| <= 2^22 */
-		f->zr = (uint32_t)clamp64((int64_t)v0->z + pl_asr64(g[0] * dxq + g[1] * dyq + ((int64_t)1 << 23), 24),
+		f->zr = (uint32_t)clamp64((int64_t)v0->z + sar64(g0 * dxq + g1 * dyq + ((int64_t)1 << 23), 24),
 		                          0, UINT32_MAX);
 	}
+	m = 0;
 	for (k = 0; k < na; k++) {
-		/* Q30 per pixel = (cross term / det) * 16 */
+		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits */
 		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		/* scaled_div(a, det, 4, INT32_MAX) in one division: |a| < 2^58, so a * 16
-		** fits, and trunc(16 q + 16 r / det) = 16 q + trunc(16 r / det) since both
-		** terms have the sign of a / det */
-		ga[2 * k] = clamp64((d1 * ey2 - d2 * ey1) * 16 / det, -INT32_MAX, INT32_MAX);
-		ga[2 * k + 1] = clamp64((ex1 * d2 - ex2 * d1) * 16 / det, -INT32_MAX, INT32_MAX);
+		int32_t a = (int32_t)clamp64((d1 * ey2 - d2 * ey1) * 16 / det, -INT32_MAX, INT32_MAX);
+		int32_t b = (int32_t)clamp64((ex1 * d2 - ex2 * d1) * 16 / det, -INT32_MAX, INT32_MAX);
+		ga[2 * k] = a;
+		ga[2 * k + 1] = b;
+		m |= (uint32_t)(a < 0 ? -a : a) | (uint32_t)(b < 0 ? -b : b);
 	}
-	{
-		unsigned s = na ? fit_shift(ga, 2 * na, 127) : 0;
-		if (s < 8)
-			s = 8;                  /* slopes under 2^-15 per pixel are lost (< 1e-4 a frame) */
-		f->sh = (uint8_t)(f->sh | ((s - 8) << 4));   /* s <= 24 */
-		for (k = 0; k < 3; k++) {
-			if (k < na) {
-				int64_t v = (int64_t)v0->a[k] + pl_asr64(ga[2 * k] * dxq + ga[2 * k + 1] * dyq, 16);
-				f->av[k] = (int16_t)clamp64(pl_rshr64(v, 16), -32767, 32767);
-				f->aa[k] = (int8_t)clamp64(s ? pl_rshr64(ga[2 * k], s) : ga[2 * k], -127, 127);
-				f->ab[k] = (int8_t)clamp64(s ? pl_rshr64(ga[2 * k + 1], s) : ga[2 * k + 1], -127, 127);
-			} else {
-				f->av[k] = f->aa[k] = f->ab[k] = 0;
-			}
-		}
+	/* the shared exponent: the smallest s >= 8 with every |slope| >> s <= 127
+	** (slopes under 2^-15 per pixel are lost, < 1e-4 a frame); s <= 24 */
+	s = m < 1u << 15 ? 8u : 25u - (unsigned)__builtin_clz(m);
+	f->sh = (uint8_t)(f->sh | ((s - 8) << 4));
+	for (k = 0; k < na; k++) {
+		int64_t v = (int64_t)v0->a[k] + sar64((int64_t)ga[2 * k] * dxq + (int64_t)ga[2 * k + 1] * dyq, 16);
+		f->av[k] = (int16_t)clamp64(rnd64(v, 16), -32767, 32767);
+		f->aa[k] = (int8_t)clamp64(rnd64(ga[2 * k], s), -127, 127);
+		f->ab[k] = (int8_t)clamp64(rnd64(ga[2 * k + 1], s), -127, 127);
 	}
+	for (; k < 3; k++)
+		f->av[k] = f->aa[k] = f->ab[k] = 0;
 	return 0;
+}
+
+/* The usual case (three attributes, one sub-row a row) with constant loop
+** bounds, so the compiler unrolls it. */
+static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
+                       int32_t naa)
+{
+	if (na == 3 && naa == 1)
+		return planes_n(f, v0, v1, v2, 3, 1);
+	return planes_n(f, v0, v1, v2, na, naa);
 }
 
 /* A constant colour for a FLAT face (attributes hold it, slopes 0). */
@@ -1194,10 +1229,10 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 	}
 	for (b = 0; b < 4; b++)
 		for (c = 0; c < 3; c++) {
-			C[b][c] = pl_rshr64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
+			C[b][c] = rnd64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
 			                    wi[3] * P[3][b][c], 30);
 			if (!positions_only)
-				E[b][c] = pl_rshr64(wi[4] * P[0][b][c] + wi[5] * P[1][b][c] + wi[6] * P[2][b][c] +
+				E[b][c] = rnd64(wi[4] * P[0][b][c] + wi[5] * P[1][b][c] + wi[6] * P[2][b][c] +
 				                    wi[7] * P[3][b][c], 30);
 		}
 	if (positions_only) {
@@ -1205,8 +1240,8 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			const int32_t *wm = w->bw + 8 * m;
 			pl_vec3 e;
 			e.x = 0;
-			e.y = sat32(pl_rshr64(wm[0] * C[0][1] + wm[1] * C[1][1] + wm[2] * C[2][1] + wm[3] * C[3][1], 30));
-			e.z = sat32(pl_rshr64(wm[0] * C[0][2] + wm[1] * C[1][2] + wm[2] * C[2][2] + wm[3] * C[3][2], 30));
+			e.y = sat32(rnd64(wm[0] * C[0][1] + wm[1] * C[1][1] + wm[2] * C[2][1] + wm[3] * C[3][1], 30));
+			e.z = sat32(rnd64(wm[0] * C[0][2] + wm[1] * C[1][2] + wm[2] * C[2][2] + wm[3] * C[3][2], 30));
 			if (fast_y(cam, e, &ys[m]))
 				return 1;
 		}
@@ -1224,9 +1259,9 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 		pl_q30 st[2];
 		int32_t pos[3];
 		for (c = 0; c < 3; c++) {
-			pos[c] = sat32(pl_rshr64(wm[0] * C[0][c] + wm[1] * C[1][c] + wm[2] * C[2][c] + wm[3] * C[3][c], 30));
-			da[c] = pl_rshr64(wm[0] * E[0][c] + wm[1] * E[1][c] + wm[2] * E[2][c] + wm[3] * E[3][c], 14);
-			db[c] = pl_rshr64(wm[4] * C[0][c] + wm[5] * C[1][c] + wm[6] * C[2][c] + wm[7] * C[3][c], 14);
+			pos[c] = sat32(rnd64(wm[0] * C[0][c] + wm[1] * C[1][c] + wm[2] * C[2][c] + wm[3] * C[3][c], 30));
+			da[c] = rnd64(wm[0] * E[0][c] + wm[1] * E[1][c] + wm[2] * E[2][c] + wm[3] * E[3][c], 14);
+			db[c] = rnd64(wm[4] * C[0][c] + wm[5] * C[1][c] + wm[6] * C[2][c] + wm[7] * C[3][c], 14);
 		}
 		e = pl_vec3_make(pos[0], pos[1], pos[2]);
 		/* (s, t) only where a vertex carries them */
@@ -1244,8 +1279,8 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			int32_t s3[3], t3[3];
 			unsigned sh = fit_shift(ds, 3, INT32_MAX / 2), th = fit_shift(dt, 3, INT32_MAX / 2);
 			for (c = 0; c < 3; c++) {
-				s3[c] = (int32_t)(sh ? pl_rshr64(ds[c], sh) : ds[c]);
-				t3[c] = (int32_t)(th ? pl_rshr64(dt[c], th) : dt[c]);
+				s3[c] = (int32_t)(sh ? rnd64(ds[c], sh) : ds[c]);
+				t3[c] = (int32_t)(th ? rnd64(dt[c], th) : dt[c]);
 			}
 			cr[0] = (int64_t)s3[1] * t3[2] - (int64_t)s3[2] * t3[1];
 			cr[1] = (int64_t)s3[2] * t3[0] - (int64_t)s3[0] * t3[2];
@@ -1495,23 +1530,34 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 			}
 			ps = pl_pool_ptr(&w->pool, nh);
 			*ps = tmp;
-			/* the cells in order of first row, stable (they arrive nearly
-			** sorted): insertion straight into the patch's list */
+			/* the cells in order of first row, stable */
 			if (ps->compact) {
+				/* keys (row - cbase) 256 + cell are distinct and their order is
+				** the stable order by row; built in place over cy0 (key c is
+				** written after cy0[i >= c] is read), Shell-sorted, unpacked */
 				unsigned char *cc = patch_cells(ps, n);
+				uint16_t *key = (uint16_t *)(void *)cy0;
+				static const uint8_t gaps[] = { 57, 23, 10, 4, 1 };
+				unsigned g;
 				for (i = 0; i < n * n; i++)
-					if (cy0[i] >= 0) {
-						uint32_t at = c;
-						unsigned char yb = (unsigned char)(cy0[i] - ps->cbase);
-						while (at > 0 && cc[2 * at - 1] > yb) {
-							cc[2 * at] = cc[2 * at - 2];
-							cc[2 * at + 1] = cc[2 * at - 1];
-							at--;
+					if (cy0[i] >= 0)
+						key[c++] = (uint16_t)((uint32_t)(cy0[i] - ps->cbase) << 8 | i);
+				for (g = 0; g < sizeof gaps; g++) {
+					uint32_t gap = gaps[g], a;
+					for (a = gap; a < c; a++) {
+						uint16_t v = key[a];
+						uint32_t at = a;
+						while (at >= gap && key[at - gap] > v) {
+							key[at] = key[at - gap];
+							at -= gap;
 						}
-						cc[2 * at] = (unsigned char)i;
-						cc[2 * at + 1] = yb;
-						c++;
+						key[at] = v;
 					}
+				}
+				for (i = 0; i < c; i++) {
+					cc[2 * i] = (unsigned char)(key[i] & 255u);
+					cc[2 * i + 1] = (unsigned char)(key[i] >> 8);
+				}
 			} else {
 				for (i = 0; i < n * n; i++)
 					if (cy0[i] >= 0) {
