@@ -34,15 +34,25 @@ typedef struct pl_fragline {
 	pl_depth *depth;     /* PL_DEPTH_FAR where empty */
 	uint16_t *id;        /* 1 + primitive, 0 = empty */
 	int16_t *nrm;        /* 3 per pixel: eye-space unit normal, Q1.15 */
-	pl_c15 *rgb;         /* 3 per pixel: final colour where lit[x] (flat, Gouraud) */
-	uint8_t *lit;        /* 1 = rgb is final, 0 = shade from nrm, 2 = put DIRECT (in acc) */
+	pl_c15 *rgb;         /* 3 per pixel: final colour where lit[x] (flat, Gouraud),
+	                        or NULL (PL_FL_RGB not asked) */
+	uint8_t *lit;        /* 1 = rgb is final, 0 = shade from nrm, 2 = put DIRECT (in acc);
+	                        NULL with rgb: the pipeline's coverage says "in acc" */
 	pl_q30 *st;          /* 2 per pixel (s, t), or NULL when the frame keeps none */
 } pl_fragline;
 
-/* Bytes of one fragment line of `width` pixels (with (s, t) when st != 0). */
-size_t pl_fragline_bytes(int32_t width, int st);
+/* The optional arrays of a fragment line (pl_fragline_fields() gives a frame's):
+** a frame whose fragments all carry normals only (the patch methods shading per
+** pixel, no polygons) needs no colour arrays, 7 of the 23 bytes a pixel. */
+enum {
+	PL_FL_ST = 1u << 0,         /* st: (s, t), 8 bytes a pixel */
+	PL_FL_RGB = 1u << 1         /* rgb and lit: final colours, 7 bytes a pixel */
+};
+
+/* Bytes of one fragment line of `width` pixels with the PL_FL_* arrays `fields`. */
+size_t pl_fragline_bytes(int32_t width, unsigned fields);
 /* Carves a fragment line out of the arena; returns 0 or PL_ERR_NOMEM. */
-int pl_fragline_alloc(pl_arena *a, int32_t width, int st, pl_fragline *fl);
+int pl_fragline_alloc(pl_arena *a, int32_t width, unsigned fields, pl_fragline *fl);
 /* Empties x in [0, width). */
 void pl_fragline_clear(pl_fragline *fl, int32_t width);
 
@@ -98,11 +108,14 @@ enum {
 	PL_M_RESOLVE = 1u << 3,     /* uses PL_PUT_RESOLVE (needs the pipeline's fragment line) */
 	PL_M_SHADES = 1u << 4,      /* computes final colours itself, shadows included (ray
 	                               tracing): the frame gets no shadow resolver */
-	PL_M_DIRECT = 1u << 5       /* with aa 1, no transmitting material and flat or
+	PL_M_DIRECT = 1u << 5,      /* with aa 1, no transmitting material and flat or
 	                               Gouraud shading, every span is opaque, DIRECT,
 	                               colour only (Z | RGB) and the spans of a row are
 	                               disjoint: the pipeline may pack them straight into
 	                               the output line (pl_pipe_init decides) */
+	PL_M_NORMALS = 1u << 6      /* with patch shading other than flat or Gouraud, its
+	                               patch fragments carry normals, never final colours
+	                               (the fragment line needs no rgb, pl_fragline_fields) */
 };
 
 struct pl_method {
@@ -161,6 +174,7 @@ struct pl_frame {
 		pl_fragline own;        /* the pipeline's fragment line (when allocated) */
 		pl_fragline *frags;     /* the fragment line of this row (own or a method's) */
 		pl_c15 *acc;            /* 3 per pixel: premultiplied colour */
+		int acc_nrm;            /* acc is own.nrm (pipe.c, acc_in_nrm) */
 		uint16_t *cov;          /* coverage so far, Q15 */
 		uint8_t *out[2];        /* packed line buffers */
 		unsigned out_i, nout;
@@ -179,6 +193,11 @@ struct pl_frame {
 		int pending;            /* direct: the port's sync error, for pl_line_end */
 	} pipe;
 };
+
+/* The PL_FL_* arrays the frame's fragment lines need: PL_FL_ST when it keeps
+** (s, t); PL_FL_RGB unless the method is PL_M_NORMALS, the scene has no polygon
+** mesh and patches are not shaded flat or Gouraud. */
+unsigned pl_fragline_fields(const pl_frame *fr);
 
 /* The k-th row to emit. */
 static inline int32_t pl_frame_row(const pl_frame *fr, int32_t k)

@@ -16,26 +16,28 @@
 ** PL_PUT_DIRECT, the colour is already in acc (the fragment is kept for aux) */
 #define LIT_DIRECT 2
 
-size_t pl_fragline_bytes(int32_t width, int st)
+size_t pl_fragline_bytes(int32_t width, unsigned fields)
 {
 	size_t w = (size_t)width;
-	size_t n = w * (sizeof(pl_depth) + sizeof(uint16_t) + 3 * sizeof(int16_t) +
-	                3 * sizeof(pl_c15) + 1) + 5 * ALIGN_PAD;
-	if (st)
+	size_t n = w * (sizeof(pl_depth) + sizeof(uint16_t) + 3 * sizeof(int16_t)) + 3 * ALIGN_PAD;
+	if (fields & PL_FL_RGB)
+		n += w * (3 * sizeof(pl_c15) + 1) + 2 * ALIGN_PAD;
+	if (fields & PL_FL_ST)
 		n += w * 2 * sizeof(pl_q30) + ALIGN_PAD;
 	return n;
 }
 
-int pl_fragline_alloc(pl_arena *a, int32_t width, int st, pl_fragline *fl)
+int pl_fragline_alloc(pl_arena *a, int32_t width, unsigned fields, pl_fragline *fl)
 {
 	size_t w = (size_t)width;
+	int rgb = (fields & PL_FL_RGB) != 0, st = (fields & PL_FL_ST) != 0;
 	fl->depth = pl_arena_array(a, w, sizeof *fl->depth);
 	fl->id = pl_arena_array(a, w, sizeof *fl->id);
 	fl->nrm = pl_arena_array(a, 3 * w, sizeof *fl->nrm);
-	fl->rgb = pl_arena_array(a, 3 * w, sizeof *fl->rgb);
-	fl->lit = pl_arena_array(a, w, sizeof *fl->lit);
+	fl->rgb = rgb ? pl_arena_array(a, 3 * w, sizeof *fl->rgb) : NULL;
+	fl->lit = rgb ? pl_arena_array(a, w, sizeof *fl->lit) : NULL;
 	fl->st = st ? pl_arena_array(a, 2 * w, sizeof *fl->st) : NULL;
-	if (!fl->depth || !fl->id || !fl->nrm || !fl->rgb || !fl->lit || (st && !fl->st))
+	if (!fl->depth || !fl->id || !fl->nrm || (rgb && (!fl->rgb || !fl->lit)) || (st && !fl->st))
 		return PL_ERR_NOMEM;
 	if (fl->st)   /* defined (s, t) = (0, 0) where a method writes none */
 		memset(fl->st, 0, 2 * w * sizeof *fl->st);
@@ -50,7 +52,22 @@ void pl_fragline_clear(pl_fragline *fl, int32_t width)
 		fl->depth[i] = PL_DEPTH_FAR;
 	memset(fl->id, 0, w * sizeof *fl->id);
 	memset(fl->nrm, 0, 3 * w * sizeof *fl->nrm);
-	memset(fl->lit, 0, w);
+	if (fl->lit)
+		memset(fl->lit, 0, w);
+}
+
+unsigned pl_fragline_fields(const pl_frame *fr)
+{
+	unsigned f = fr->keep_st ? PL_FL_ST : 0u;
+	const pl_scene *sc = fr->scene;
+	uint32_t k;
+	if (!fr->method || !(fr->method->flags & PL_M_NORMALS) || !sc ||
+	    fr->shade_patch == PL_SHADE_FLAT || fr->shade_patch == PL_SHADE_GOURAUD)
+		return f | PL_FL_RGB;
+	for (k = 0; k < sc->nobj; k++)
+		if (sc->obj[k].mesh)
+			return f | PL_FL_RGB;   /* polygons of a mixed scene: Gouraud colours */
+	return f;
 }
 
 static int wants_frags(const pl_frame *fr, int want)
@@ -58,16 +75,30 @@ static int wants_frags(const pl_frame *fr, int want)
 	return want || fr->opts->aux != NULL;
 }
 
+/* Whether the colour line may live in the pipeline's fragment line's normals:
+** a line without colour arrays (pl_fragline_fields) holds only normals, and
+** each pixel's normal is dead once its colour is made, in the same 3 x 16 bits.
+** Not when the normals must survive the line (aux), when surface analysis reads
+** them beside its colour, or when antialiasing sub-rows copy normals into the
+** line after composing (psurf). Saves 6 bytes a pixel. */
+static int acc_in_nrm(const pl_frame *fr, int want_frags)
+{
+	const pl_render_opts *o = fr->opts;
+	return want_frags && !o->aux && o->aa == 1 && !(pl_fragline_fields(fr) & PL_FL_RGB) &&
+	       !(o->analysis && o->analysis->mode != PL_ANALYSIS_OFF);
+}
+
 size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
 {
 	size_t w = (size_t)fr->width;
-	size_t n = 3 * w * sizeof(pl_c15) + w * sizeof(uint16_t) + 2 * ALIGN_PAD;
+	size_t n = (acc_in_nrm(fr, want_frags) ? 0 : 3 * w * sizeof(pl_c15)) + w * sizeof(uint16_t) +
+	           2 * ALIGN_PAD;
 	unsigned nout = fr->port->line_buffers == 2 ? 2 : 1;
 	n += nout * (pl_format_line_bytes(fr->port->format, fr->width) + ALIGN_PAD);
 	if (fr->dither == PL_DITHER_DIFFUSE)
 		n += PL_DIFFUSE_ERR_LEN(w) * sizeof(int16_t) + ALIGN_PAD;
 	if (wants_frags(fr, want_frags))
-		n += pl_fragline_bytes(fr->width, fr->keep_st);
+		n += pl_fragline_bytes(fr->width, pl_fragline_fields(fr));
 	return n;
 }
 
@@ -183,9 +214,11 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 				return PL_ERR_NOMEM;
 		return 0;
 	}
-	fr->pipe.acc = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15));
+	fr->pipe.acc_nrm = acc_in_nrm(fr, want_frags);
+	if (!fr->pipe.acc_nrm)
+		fr->pipe.acc = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15));
 	fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t));
-	if (!fr->pipe.acc || !fr->pipe.cov)
+	if ((!fr->pipe.acc_nrm && !fr->pipe.acc) || !fr->pipe.cov)
 		return PL_ERR_NOMEM;
 	for (i = 0; i < fr->pipe.nout; i++)
 		if (!(fr->pipe.out[i] = pl_arena_alloc(fr->arena, fr->pipe.line_bytes)))
@@ -194,8 +227,10 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	    !(fr->pipe.err = pl_arena_array(fr->arena, PL_DIFFUSE_ERR_LEN(w), sizeof(int16_t))))
 		return PL_ERR_NOMEM;
 	if (wants_frags(fr, want_frags) &&
-	    pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &fr->pipe.own))
+	    pl_fragline_alloc(fr->arena, fr->width, pl_fragline_fields(fr), &fr->pipe.own))
 		return PL_ERR_NOMEM;
+	if (fr->pipe.acc_nrm)
+		fr->pipe.acc = (pl_c15 *)(void *)fr->pipe.own.nrm;
 	/* acc and cov start empty for the whole line; later rows clear only what the
 	** row before them wrote */
 	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
@@ -330,23 +365,34 @@ static void shade_resolved(pl_frame *fr)
 	for (x = 0; x < fr->width; x++) {
 		pl_c15 *c = fr->pipe.acc + 3 * x;
 		uint32_t id = fl->id[x];
-		if (!id || fl->lit[x] == LIT_DIRECT)
-			continue;   /* empty, or put DIRECT: its colour is in acc already */
+		if (!id || (fl->lit ? fl->lit[x] == LIT_DIRECT : fr->pipe.cov[x] != 0))
+			continue;   /* empty, or put DIRECT: its colour is in acc already (a
+			               line without lit: what is covered before the shading) */
 		if (fr->ana && fl->st &&
 		    pl_ana_shade(fr, id, fl->st + 2 * x, x, fl->depth[x], fl->nrm + 3 * x, NULL, c)) {
 			fr->pipe.cov[x] = PL_C_ONE;
 			continue;   /* a patch under surface analysis */
 		}
-		if (fl->lit[x]) {
+		if (fl->lit && fl->lit[x]) {
 			c[0] = fl->rgb[3 * x];
 			c[1] = fl->rgb[3 * x + 1];
 			c[2] = fl->rgb[3 * x + 2];
 		} else {
+			int16_t *nq = fl->nrm + 3 * x, n[3];
 			if (id != mid) {
 				m = pl_scene_material(fr->scene, id);
 				mid = id;
 			}
-			pl_shade_fragment(fr, m, fl->nrm + 3 * x, x, fr->pipe.y, fl->depth[x], c);
+			/* a copy: c may be nq (acc_nrm), the turned normal is kept otherwise */
+			n[0] = nq[0];
+			n[1] = nq[1];
+			n[2] = nq[2];
+			pl_shade_fragment(fr, m, n, x, fr->pipe.y, fl->depth[x], c);
+			if (!fr->pipe.acc_nrm) {
+				nq[0] = n[0];
+				nq[1] = n[1];
+				nq[2] = n[2];
+			}
 		}
 		fr->pipe.cov[x] = PL_C_ONE;
 	}
@@ -562,11 +608,17 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 		if (mode == PL_PUT_RESOLVE) {
 			if (!fl || z >= fl->depth[x])
 				continue;
-			fl->lit[x] = 0;
 			has_n = 0;
-			if (attrs & PL_SPAN_RGB) {
-				span_rgb(sp, i, fl->rgb + 3 * x);
-				fl->lit[x] = 1;
+			if (fl->lit) {
+				fl->lit[x] = 0;
+				if (attrs & PL_SPAN_RGB) {
+					span_rgb(sp, i, fl->rgb + 3 * x);
+					fl->lit[x] = 1;
+				}
+			} else {
+				/* no colour arrays (pl_fragline_fields): only normals come */
+				PL_ASSERT(!(attrs & PL_SPAN_RGB));
+				fr->pipe.cov[x] = 0;
 			}
 			if (attrs & PL_SPAN_NRM) {
 				span_nrm(sp, i, &n);
@@ -585,8 +637,10 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 			a[2] = c[2];
 			fr->pipe.cov[x] = PL_C_ONE;
 			if (fl) {
-				put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
-				fl->lit[x] = LIT_DIRECT;
+				/* acc_nrm: the normal's slot holds the colour just written */
+				put_frag(fr, fl, sp, x, i, z, has_n && !fr->pipe.acc_nrm ? &n : NULL);
+				if (fl->lit)
+					fl->lit[x] = LIT_DIRECT;
 			}
 		} else {
 			/* alpha in Q15: coverage times opacity (OVER), or coverage (ADD) */
@@ -611,7 +665,7 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 			** against the opaque surface */
 			if (fl && (z < fl->depth[x] || !fl->id[x])) {
 				pl_depth keep = fl->depth[x];
-				put_frag(fr, fl, sp, x, i, z, has_n ? &n : NULL);
+				put_frag(fr, fl, sp, x, i, z, has_n && !fr->pipe.acc_nrm ? &n : NULL);
 				if (mode == PL_PUT_OVER && fl->id[x] && keep != PL_DEPTH_FAR)
 					fl->depth[x] = keep;
 			}

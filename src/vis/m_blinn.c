@@ -405,9 +405,9 @@ static int whitted_render(pl_frame *fr)
 }
 
 const pl_method pl_method_blinn = {
-	"blinn", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blinn_render, ps_arena_bytes
+	"blinn", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE | PL_M_NORMALS, blinn_render, ps_arena_bytes
 };
 
 const pl_method pl_method_whitted = {
-	"whitted", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, whitted_render, ps_arena_bytes
+	"whitted", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE | PL_M_NORMALS, whitted_render, ps_arena_bytes
 };

@@ -937,9 +937,9 @@ static int hybrid_render(pl_frame *fr)
 }
 
 const pl_method pl_method_blend = {
-	"blend", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, blend_render, ps_arena_bytes
+	"blend", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE | PL_M_NORMALS, blend_render, ps_arena_bytes
 };
 
 const pl_method pl_method_hybrid = {
-	"hybrid", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, hybrid_render, ps_arena_bytes
+	"hybrid", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE | PL_M_NORMALS, hybrid_render, ps_arena_bytes
 };

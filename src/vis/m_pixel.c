@@ -16,5 +16,5 @@ static int pixel_render(pl_frame *fr)
 }
 
 const pl_method pl_method_pixel = {
-	"pixel", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE, pixel_render, ps_arena_bytes
+	"pixel", PL_M_MESHES | PL_M_PATCHES | PL_M_STREAMS | PL_M_RESOLVE | PL_M_NORMALS, pixel_render, ps_arena_bytes
 };

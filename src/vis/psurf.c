@@ -77,7 +77,7 @@ size_t ps_arena_bytes(const pl_frame *fr)
 	** conservative bound; the peak is the largest active set) */
 	n += (size_t)pl_scene_prims(s) * per + 64 * 1024 + ps_faces_bytes(fr);
 	if (aa_rows(fr) > 1)
-		n += pl_fragline_bytes(fr->width, fr->keep_st) + (size_t)fr->width * (3 * sizeof(pl_c15) + 4) +
+		n += pl_fragline_bytes(fr->width, pl_fragline_fields(fr) | PL_FL_RGB) + (size_t)fr->width * (3 * sizeof(pl_c15) + 4) +
 		     4 * PL_ARENA_ALIGN;
 	return n;
 }
@@ -463,7 +463,8 @@ static int run_row_aa(psurf *ps)
 			memcpy(own->nrm + 3 * x, ps->afl.nrm + 3 * x, 3 * sizeof *own->nrm);
 			if (own->st && ps->afl.st)
 				memcpy(own->st + 2 * x, ps->afl.st + 2 * x, 2 * sizeof *own->st);
-			own->lit[x] = 2;     /* "put DIRECT": its colour is in the accumulator */
+			if (own->lit)    /* else the pipeline's coverage says the same */
+				own->lit[x] = 2;     /* "put DIRECT": its colour is in the accumulator */
 		}
 	return pl_line_end(fr);
 }
@@ -520,7 +521,8 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	}
 	if (ps.naa > 1) {
 		size_t w = (size_t)fr->width;
-		if (pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &ps.afl) ||
+		/* the sub-rows' line keeps its colours (shaded before they are added) */
+		if (pl_fragline_alloc(fr->arena, fr->width, pl_fragline_fields(fr) | PL_FL_RGB, &ps.afl) ||
 		    !(ps.acol = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15))) ||
 		    !(ps.acov = pl_arena_array(fr->arena, w, sizeof(uint16_t))) ||
 		    !(ps.acv2 = pl_arena_array(fr->arena, w, sizeof(uint16_t))))

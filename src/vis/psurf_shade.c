@@ -43,6 +43,24 @@ static void view_dir(const pl_frame *fr, int32_t x, int32_t y, int32_t v[3])
 	v[2] = d.z;
 }
 
+/* Whether pixel x of fl has its colour, and where it goes: fl's rgb (lit), or,
+** for a fragment line without colour arrays (the pipeline's own, see
+** pl_fragline_fields), straight into the pipeline's colour line, covered. */
+static inline int is_lit(const pl_frame *fr, const pl_fragline *fl, int32_t x)
+{
+	return fl->lit ? fl->lit[x] != 0 : fr->pipe.cov[x] != 0;
+}
+
+static inline pl_c15 *lit_rgb(pl_frame *fr, pl_fragline *fl, int32_t x)
+{
+	if (fl->lit) {
+		fl->lit[x] = 1;
+		return fl->rgb + 3 * x;
+	}
+	fr->pipe.cov[x] = PL_C_ONE;
+	return fr->pipe.acc + 3 * x;
+}
+
 /* Every unlit fragment of fl through pl_shade_fragment (point lights, shadows). */
 static void shade_slow(pl_frame *fr, pl_fragline *fl, int32_t y)
 {
@@ -50,14 +68,25 @@ static void shade_slow(pl_frame *fr, pl_fragline *fl, int32_t y)
 	uint32_t mid = 0;
 	int32_t x;
 	for (x = 0; x < fr->width; x++) {
-		if (!fl->id[x] || fl->lit[x])
+		if (!fl->id[x] || is_lit(fr, fl, x))
 			continue;
 		if (fl->id[x] != mid) {
 			mid = fl->id[x];
 			m = pl_scene_material(fr->scene, mid);
 		}
-		pl_shade_fragment(fr, m, fl->nrm + 3 * x, x, y, fl->depth[x], fl->rgb + 3 * x);
-		fl->lit[x] = 1;
+		{
+			/* through copies: the colour may go where the normal is (acc_nrm) */
+			int16_t *nq = fl->nrm + 3 * x, n[3] = { nq[0], nq[1], nq[2] };
+			pl_c15 c[3], *out;
+			pl_shade_fragment(fr, m, n, x, y, fl->depth[x], c);
+			nq[0] = n[0];
+			nq[1] = n[1];
+			nq[2] = n[2];
+			out = lit_rgb(fr, fl, x);
+			out[0] = c[0];
+			out[1] = c[1];
+			out[2] = c[2];
+		}
 	}
 }
 
@@ -96,7 +125,8 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 		int64_t acc[3];
 		int16_t *nq = fl->nrm + 3 * x;
 		int64_t f;
-		if (!fl->id[x] || fl->lit[x])
+		pl_c15 *out;
+		if (!fl->id[x] || is_lit(fr, fl, x))
 			continue;
 		if (fl->id[x] != mid) {
 			mid = fl->id[x];
@@ -143,11 +173,11 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 				acc[c] += (w * sh->srgb[i][c]) >> 30;
 			}
 		}
+		out = lit_rgb(fr, fl, x);
 		for (c = 0; c < 3; c++) {
 			int64_t q = acc[c] >> 15;
-			fl->rgb[3 * x + c] = (pl_c15)(q < 0 ? 0 : q > PL_C_ONE ? PL_C_ONE : q);
+			out[c] = (pl_c15)(q < 0 ? 0 : q > PL_C_ONE ? PL_C_ONE : q);
 		}
-		fl->lit[x] = 1;
 	}
 }
 

@@ -47,7 +47,7 @@ typedef struct zbuf {
 
 size_t pl_fragframe_bytes(const pl_frame *fr)
 {
-	return (size_t)fr->height * (pl_fragline_bytes(fr->width, fr->keep_st) + sizeof(pl_fragline)) +
+	return (size_t)fr->height * (pl_fragline_bytes(fr->width, pl_fragline_fields(fr)) + sizeof(pl_fragline)) +
 	       PL_ARENA_ALIGN;
 }
 
@@ -59,10 +59,10 @@ int pl_fragframe_alloc(pl_frame *fr, pl_fragframe *ff)
 	if (!ff->row)
 		return PL_ERR_NOMEM;
 	for (y = 0; y < fr->height; y++)
-		if (pl_fragline_alloc(fr->arena, fr->width, fr->keep_st, &ff->row[y]))
+		if (pl_fragline_alloc(fr->arena, fr->width, pl_fragline_fields(fr), &ff->row[y]))
 			return PL_ERR_NOMEM;
 	if (fr->stats)
-		fr->stats->framebuffer += (size_t)fr->height * pl_fragline_bytes(fr->width, fr->keep_st);
+		fr->stats->framebuffer += (size_t)fr->height * pl_fragline_bytes(fr->width, pl_fragline_fields(fr));
 	return 0;
 }
 
