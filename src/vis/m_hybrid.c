@@ -77,7 +77,7 @@ static unsigned bitlen_v(const int64_t *v, int n)
 	return ps_bitlen(m);
 }
 
-static void cross_add(int64_t o[3], const int64_t a[3], const int64_t b[3], int k)
+PL_FINLINE void cross_add(int64_t o[3], const int64_t a[3], const int64_t b[3], int k)
 {
 	o[0] += k * (a[1] * b[2] - a[2] * b[1]);
 	o[1] += k * (a[2] * b[0] - a[0] * b[2]);

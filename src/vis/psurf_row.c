@@ -11,7 +11,7 @@ static inline int sgn64(int64_t v)
 
 /* ---- arithmetic ---------------------------------------------------------------- */
 
-int64_t ps_ratio(int64_t num, int64_t den, unsigned lim)
+PL_FINLINE int64_t ratio(int64_t num, int64_t den, unsigned lim)
 {
 	/* lim in [30, 60] */
 	uint64_t un = ps_abs64(num), ud = ps_abs64(den), qi, r, fr, q, cap = (uint64_t)1 << lim;
@@ -33,6 +33,18 @@ int64_t ps_ratio(int64_t num, int64_t den, unsigned lim)
 	if (q > cap)
 		q = cap;
 	return neg ? -(int64_t)q : (int64_t)q;
+}
+
+int64_t ps_ratio(int64_t num, int64_t den, unsigned lim)
+{
+	return ratio(num, den, lim);
+}
+
+/* (inlined: the Newton step's two quotients) */
+PL_FINLINE int32_t ratio_q30(int64_t num, int64_t den)
+{
+	int64_t q = ratio(num, den, 31);
+	return (int32_t)(q > INT32_MAX ? INT32_MAX : q < INT32_MIN ? INT32_MIN : q);
 }
 
 int32_t ps_ratio_q30(int64_t num, int64_t den)
@@ -58,7 +70,7 @@ int64_t ps_proj_q16(int64_t num, int64_t w)
 
 /* ---- vectors at an evaluated point --------------------------------------------------- */
 
-static int fit_bits(const int32_t *const *v, int n, int bits)
+PL_FINLINE int fit_bits(const int32_t *const *v, int n, int bits)
 {
 	uint32_t m = 0;
 	int i, k;
@@ -69,14 +81,14 @@ static int fit_bits(const int32_t *const *v, int n, int bits)
 	return k > 0 ? k : 0;
 }
 
-static void shr3(const int32_t *v, int n, int64_t o[3])
+PL_FINLINE void shr3(const int32_t *v, int n, int64_t o[3])
 {
 	int k;
 	for (k = 0; k < 3; k++)
 		o[k] = n ? pl_fsar(v[k], (unsigned)n) : v[k];
 }
 
-static int64_t det3(const int64_t a[3], const int64_t b[3], const int64_t c[3])
+PL_FINLINE int64_t det3(const int64_t a[3], const int64_t b[3], const int64_t c[3])
 {
 	return a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
 	       a[2] * (b[0] * c[1] - b[1] * c[0]);
@@ -149,7 +161,7 @@ void ps_sil_grad(const pl_fpoint *f, int64_t *S, int64_t *Su, int64_t *Sv)
 	*S = pl_fsar(*S, 1);
 }
 
-int ps_sign_s(const pl_fpoint *f)
+PL_FINLINE int sign_s(const pl_fpoint *f)
 {
 	const int32_t *p0[1], *dv[2];
 	int64_t P[3], Ps[3], R[3];
@@ -163,6 +175,11 @@ int ps_sign_s(const pl_fpoint *f)
 	shr3(f->d[PL_FD_S], d, Ps);
 	shr3(f->r[PL_FR_R], d, R);
 	return sgn64(det3(P, Ps, R));
+}
+
+int ps_sign_s(const pl_fpoint *f)
+{
+	return sign_s(f);
 }
 
 int64_t ps_x_of(const ps_piece *pc, const pl_fpoint *f)
@@ -252,7 +269,7 @@ static inline void residuals(const ps_piece *pc, const pl_fpoint *f, int64_t x, 
 }
 
 /* The Newton step (du, dv) in Q2.30 for residuals r; 0, or -1 when singular. */
-static int newton_step(const resid *r, int32_t *du, int32_t *dv)
+PL_FINLINE int newton_step(const resid *r, int32_t *du, int32_t *dv)
 {
 	int64_t hu = r->hu, hv = r->hv, gu = r->gu, gv = r->gv, h = r->h, g = r->g, d;
 	uint64_t m = ps_abs64(hu) | ps_abs64(hv) | ps_abs64(gu) | ps_abs64(gv);
@@ -279,8 +296,8 @@ static int newton_step(const resid *r, int32_t *du, int32_t *dv)
 	d = hu * gv - hv * gu;
 	if (!d)
 		return -1;
-	*du = ps_ratio_q30(hv * g - gv * h, d);
-	*dv = ps_ratio_q30(gu * h - hu * g, d);
+	*du = ratio_q30(hv * g - gv * h, d);
+	*dv = ratio_q30(gu * h - hu * g, d);
 	return 0;
 }
 
@@ -308,7 +325,7 @@ int ps_solve_bits(const psurf *ps, const ps_piece *pc, int64_t x, unsigned order
 		int ok, near;
 		if (it > 0 || !evaluated)
 			pl_fpatch_eval(&pc->fp, p->u, p->v, order, &p->f);
-		if (side && it > 0 && ps_sign_s(&p->f) == -side) {
+		if (side && it > 0 && sign_s(&p->f) == -side) {
 			/* crossed the fold: back half way */
 			p->u = pu + (pl_q30)(((int64_t)p->u - pu) / 2);
 			p->v = pv + (pl_q30)(((int64_t)p->v - pv) / 2);
