@@ -553,6 +553,65 @@ static inline int64_t rnd64(int64_t v, unsigned n)
 	return sar64(v + ((int64_t)1 << (n - 1)), n);
 }
 
+/* 2^30 / sqrt(x) at the middles x = (i + 1/2) / 64 of [1/4, 1), i = 16..63. */
+static const uint32_t rsq_tab[48] = {
+	2114695713u, 2053387115u, 1997119227u, 1945237133u, 1897199172u, 1852552937u,
+	1810917218u, 1771968208u, 1735428857u, 1701060526u, 1668656406u, 1638036256u,
+	1609042172u, 1581535151u, 1555392273u, 1530504391u, 1506774204u, 1484114654u,
+	1462447584u, 1441702596u, 1421816090u, 1402730445u, 1384393311u, 1366757007u,
+	1349778000u, 1333416450u, 1317635818u, 1302402522u, 1287685637u, 1273456629u,
+	1259689126u, 1246358707u, 1233442724u, 1220920139u, 1208771378u, 1196978204u,
+	1185523604u, 1174391680u, 1163567563u, 1153037323u, 1142787899u, 1132807028u,
+	1123083182u, 1113605518u, 1104363818u, 1095348453u, 1086550331u, 1077960865u,
+};
+
+/* c / |c| in Q30 for the grid's normals and view directions, which end up in
+** 10-bit colours or normals (pack_attrs): the components are first cut to 15
+** bits relative to the largest (component error <= 2^-14), then 1 / sqrt of their
+** square sum (in [2^28, 3 2^30)) comes from the table and two Newton steps
+** (relative error < 2^-20), all in 32 x 32 -> 64-bit products. Returns 0, or -1
+** for the zero vector. */
+static inline pl_q30 unit_comp(uint32_t b, uint32_t r, unsigned k, int64_t sgn)
+{
+	uint32_t v = (uint32_t)(((uint64_t)b * r + ((uint64_t)1 << (k - 1))) >> k);
+	v = v > (uint32_t)PL_Q30_ONE ? (uint32_t)PL_Q30_ONE : v;
+	return sgn < 0 ? -(pl_q30)v : (pl_q30)v;
+}
+
+static int unit_fast(int64_t x, int64_t y, int64_t z, pl_nvec3 *out)
+{
+	uint64_t ax = x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
+	uint64_t ay = y < 0 ? (uint64_t)0 - (uint64_t)y : (uint64_t)y;
+	uint64_t az = z < 0 ? (uint64_t)0 - (uint64_t)z : (uint64_t)z;
+	uint32_t bx, by, bz, sq, sn, r, r2, xr2;
+	unsigned bits, rs, ls, e, k;
+	if ((ax | ay | az) == 0)
+		return -1;
+	bits = 64u - (unsigned)__builtin_clzll(ax | ay | az);
+	rs = bits > 15 ? bits - 15 : 0;
+	ls = bits > 15 ? 0 : 15 - bits;
+	bx = (uint32_t)(ax >> rs) << ls;
+	by = (uint32_t)(ay >> rs) << ls;
+	bz = (uint32_t)(az >> rs) << ls;
+	sq = bx * bx + by * by + bz * bz;                       /* [2^28, 3 2^30) */
+	e = (unsigned)__builtin_clz(sq) & ~1u;                  /* 0 or 2 */
+	sn = sq << e;                                           /* x = sn / 2^32 in [1/4, 1) */
+	r = rsq_tab[(sn >> 26) - 16];                           /* 2^30 / sqrt(x), Q30 */
+	/* twice r (3 - x r^2) / 2: r^2 in Q29 (< 2^32), x r^2 in Q30, near 2^30 */
+	r2 = (uint32_t)(((uint64_t)r * r) >> 31);
+	xr2 = (uint32_t)(((uint64_t)sn * r2) >> 31);
+	r = (uint32_t)(((uint64_t)r * (3u * (1u << 30) - xr2)) >> 31);
+	r2 = (uint32_t)(((uint64_t)r * r) >> 31);
+	xr2 = (uint32_t)(((uint64_t)sn * r2) >> 31);
+	r = (uint32_t)(((uint64_t)r * (3u * (1u << 30) - xr2)) >> 31);
+	/* c_i / |c| = b_i r 2^(e/2 - 46) in Q30: b_i r 2^(e/2 - 16) */
+	k = 16u - e / 2u;
+	out->x = unit_comp(bx, r, k, x);
+	out->y = unit_comp(by, r, k, y);
+	out->z = unit_comp(bz, r, k, z);
+	return 0;
+}
+
 /* Fills the planes of face f from three vertices; returns 0, or 1 when the
 ** triangle has no area at 1/16 pixel (it covers no pixel centre then). Slopes
 ** come from Cramer's rule at 1/16 pixel (y in sub-rows): |dx| < 2^20, |dy| < 2^26
@@ -895,8 +954,14 @@ static void vert_attrs(const wk *w, const finfo *fi, pl_vec3 e, pl_nvec3 n, cons
 {
 	switch (attr_kind(fi->mode, fi->patch != NULL)) {
 	case AT_RGB: {
+		/* pl_shade_facing() with the view direction from unit_fast() */
 		pl_c15 c[3];
-		pl_shade_facing(&w->fr->shader, &w->sc->mat[fi->mat], n, e, c);
+		pl_nvec3 v;
+		if (unit_fast(-(int64_t)e.x, -(int64_t)e.y, -(int64_t)e.z, &v))
+			v = (pl_nvec3){ 0, 0, PL_Q30_ONE };
+		if ((int64_t)n.x * v.x + (int64_t)n.y * v.y + (int64_t)n.z * v.z < 0)
+			n = (pl_nvec3){ -n.x, -n.y, -n.z };
+		pl_shade_point(&w->fr->shader, &w->sc->mat[fi->mat], n, v, e, c);
 		a[0] = c[0] * 32768;
 		a[1] = c[1] * 32768;
 		a[2] = c[2] * 32768;
@@ -1275,7 +1340,6 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			/* normal = dQ/ds x dQ/dt; dir 0: across = s, along = t */
 			const int64_t *ds = ps->dir ? db : da, *dt = ps->dir ? da : db;
 			int64_t cr[3];
-			pl_q30 u[3];
 			int32_t s3[3], t3[3];
 			unsigned sh = fit_shift(ds, 3, INT32_MAX / 2), th = fit_shift(dt, 3, INT32_MAX / 2);
 			for (c = 0; c < 3; c++) {
@@ -1285,9 +1349,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			cr[0] = (int64_t)s3[1] * t3[2] - (int64_t)s3[2] * t3[1];
 			cr[1] = (int64_t)s3[2] * t3[0] - (int64_t)s3[0] * t3[2];
 			cr[2] = (int64_t)s3[0] * t3[1] - (int64_t)s3[1] * t3[0];
-			if (pl_normalize64_q30(cr[0], cr[1], cr[2], u) == 0) {
-				nrm = (pl_nvec3){ u[0], u[1], u[2] };
-			} else {
+			if (unit_fast(cr[0], cr[1], cr[2], &nrm) != 0) {
 				/* a collapsed edge or corner: the limit normal */
 				pl_vec3 dp;
 				pl_q30 dst[2];
