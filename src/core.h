@@ -187,7 +187,7 @@ struct pl_frame {
 		int fast_bg;            /* pixels pack independently (no dither, >= 8 bpp,
 		                           not YUV): background is packed once per line run */
 		int direct;             /* PL_M_DIRECT granted: no acc / cov, spans are packed
-		                           into `line` as they come (fast_bg formats) */
+		                           into `line` as they come (pl_pixel_span_ok formats) */
 		uint8_t *line;          /* direct: the output line of this row */
 		uint32_t covered;       /* direct: pixels written this row */
 		int pending;            /* direct: the port's sync error, for pl_line_end */

@@ -387,8 +387,8 @@ static int rec_sync(void *ctx)
 
 static const pl_port_ops rec_sync_ops = { rec_begin, rec_line, rec_sync, rec_field, rec_end };
 
-static int render_direct(const pl_scene *s, pl_format f, pl_order o, int with_aux, unsigned nbuf,
-                         pl_shading sh, rec *r, pl_stats *st)
+static int render_direct_d(const pl_scene *s, pl_format f, pl_dither d, pl_order o, int with_aux,
+                           unsigned nbuf, pl_shading sh, rec *r, pl_stats *st)
 {
 	static unsigned char buf[4 << 20];
 	pl_arena a;
@@ -406,7 +406,7 @@ static int render_direct(const pl_scene *s, pl_format f, pl_order o, int with_au
 	pl_render_opts_default(&opts);
 	opts.method = &pl_method_watkins;
 	opts.shading = sh;
-	opts.dither = PL_DITHER_NONE;
+	opts.dither = d;
 	opts.background[0] = 3000;
 	opts.background[1] = 20000;
 	opts.background[2] = 32768;
@@ -416,36 +416,50 @@ static int render_direct(const pl_scene *s, pl_format f, pl_order o, int with_au
 	return pl_render(s, &v, &opts, &port, &a, st);
 }
 
+static int render_direct(const pl_scene *s, pl_format f, pl_order o, int with_aux, unsigned nbuf,
+                         pl_shading sh, rec *r, pl_stats *st)
+{
+	return render_direct_d(s, f, PL_DITHER_NONE, o, with_aux, nbuf, sh, r, st);
+}
+
 static void test_direct_pack(void)
 {
 	static rec r0, r1;
+	/* the ordered dither is a function of (x, y): its formats pack spans too
+	** (sub-byte ones sharing bytes between spans and the background) */
 	static const pl_format fmts[] = { PL_FMT_RGB888, PL_FMT_BGR888, PL_FMT_XRGB8888,
-	                                  PL_FMT_XBGR8888, PL_FMT_RGB565, PL_FMT_GRAY8 };
+	                                  PL_FMT_XBGR8888, PL_FMT_RGB565, PL_FMT_GRAY8,
+	                                  PL_FMT_RGB565BE, PL_FMT_GRAY4, PL_FMT_MONO1,
+	                                  PL_FMT_RGB332 };
 	static const pl_shading shs[] = { PL_SHADE_GOURAUD, PL_SHADE_FLAT };
+	static const pl_dither dis[] = { PL_DITHER_NONE, PL_DITHER_ORDERED };
 	const pl_scene *scenes[2];
 	pl_stats s0, s1;
-	unsigned i, k, q;
+	unsigned i, k, q, d;
 	int y;
 	make_grid(7);
 	scenes[0] = &gscene;
 	scenes[1] = &bump_scene;
-	for (q = 0; q < 2; q++)
-		for (k = 0; k < 2; k++)
-			for (i = 0; i < sizeof fmts / sizeof fmts[0]; i++) {
-				int same = 1;
-				CHECK_EQ(render_direct(scenes[q], fmts[i], PL_ORDER_RASTER, 1, 1, shs[k], &r0, &s0), 0);
-				CHECK_EQ(render_direct(scenes[q], fmts[i], i & 1 ? PL_ORDER_INTERLACED : PL_ORDER_RASTER,
-				                       0, 1 + (i & 1), shs[k], &r1, &s1), 0);
-				for (y = 0; y < H; y++)
-					if (memcmp(r0.frame[y], r1.frame[y], sizeof r0.frame[y]))
-						same = 0;
-				CHECK(same);
-				CHECK_EQ(s0.covered, s1.covered);
-				CHECK(s0.covered > 100 && s0.covered < W * H);
-				CHECK_EQ(r1.nrows, H);
-				/* no colour line: 8 bytes a pixel less */
-				CHECK(s1.arena_peak + 8 * W <= s0.arena_peak);
-			}
+	for (q = 0; q < 8; q++)   /* scene, shading, dither */
+		for (i = 0; i < sizeof fmts / sizeof fmts[0]; i++) {
+			int same = 1;
+			k = (q >> 1) & 1;
+			d = q & 1;
+			CHECK_EQ(render_direct_d(scenes[q >> 2], fmts[i], dis[d], PL_ORDER_RASTER, 1, 1, shs[k],
+			                         &r0, &s0), 0);
+			CHECK_EQ(render_direct_d(scenes[q >> 2], fmts[i], dis[d],
+			                         i & 1 ? PL_ORDER_INTERLACED : PL_ORDER_RASTER, 0, 1 + (i & 1),
+			                         shs[k], &r1, &s1), 0);
+			for (y = 0; y < H; y++)
+				if (memcmp(r0.frame[y], r1.frame[y], sizeof r0.frame[y]))
+					same = 0;
+			CHECK(same);
+			CHECK_EQ(s0.covered, s1.covered);
+			CHECK(s0.covered > 100 && s0.covered < W * H);
+			CHECK_EQ(r1.nrows, H);
+			/* no colour line: 8 bytes a pixel less */
+			CHECK(s1.arena_peak + 8 * W <= s0.arena_peak);
+		}
 	/* two line buffers: sync before a buffer is reused, its error ends the frame */
 	nsync = 0;
 	sync_fail = 0;

@@ -806,6 +806,74 @@ static void test_yuv_random(void)
 
 /* ---- emission orders --------------------------------------------------------- */
 
+/* Spans packed into a line (pl_pixel_pack_span over pl_pixel_fill_line) give
+** the bytes pl_pixel_pack_line() makes from the colour line they stand for:
+** c + dc i per channel (Q30), clamped to [0, 1] after >> 15. Random spans,
+** out-of-range colours and huge steps included, several per line (the bits of
+** neighbours in a shared byte stay). */
+static void test_pack_span(void)
+{
+	static const pl_dither ds[3] = { PL_DITHER_DEFAULT, PL_DITHER_NONE, PL_DITHER_ORDERED };
+	enum { SW = 83 };
+	pl_c15 line[3 * SW], bg[3];
+	uint8_t ref[4 * SW], got[4 * SW + 1];
+	int i, k, t, bad = 0, runs = 0;
+	for (i = 0; i < NFMT; i++) {
+		pl_format f = (pl_format)i;
+		CHECK_EQ(pl_pixel_span_ok(f, PL_DITHER_DIFFUSE), pl_dither_resolve(f, PL_DITHER_DIFFUSE) != PL_DITHER_DIFFUSE && f != PL_FMT_YUYV && f != PL_FMT_UYVY);
+		if (f == PL_FMT_YUYV || f == PL_FMT_UYVY) {
+			CHECK(!pl_pixel_span_ok(f, PL_DITHER_NONE));
+			continue;
+		}
+		for (k = 0; k < 3; k++)
+			for (t = 0; t < 60; t++) {
+				int32_t w = 1 + (int32_t)(rnd() % SW), y = (int32_t)(rnd() % 40) - 20, x, s;
+				size_t nb = pl_format_line_bytes(f, w);
+				CHECK(pl_pixel_span_ok(f, ds[k]));
+				for (s = 0; s < 3; s++)
+					bg[s] = (pl_c15)(rnd() % 32769);
+				for (x = 0; x < w; x++)
+					memcpy(line + 3 * x, bg, sizeof bg);
+				memset(got, 0xA5, sizeof got);
+				pl_pixel_fill_line(f, ds[k], y, w, bg, got);
+				for (x = 0; x < w;) {
+					int32_t n = 1 + (int32_t)(rnd() % 12), j, dc[3];
+					int64_t c[3];
+					if (x + n > w)
+						n = w - x;
+					for (s = 0; s < 3; s++) {
+						unsigned kind = rnd() % 4;
+						/* in range, slightly out, far out, huge steps */
+						c[s] = (int64_t)(rnd() % (1u << 22)) << 8;
+						dc[s] = (int32_t)(rnd() % (1u << 22)) - (1 << 21);
+						if (kind == 1)
+							c[s] += (int64_t)(rnd() % 4096) - 2048 - (rnd() & 1 ? 0 : (1 << 30));
+						else if (kind == 2)
+							dc[s] = (int32_t)(rnd() << 8) - (1 << 30) * (int32_t)(rnd() & 1);
+						else if (kind == 3)
+							c[s] = -(int64_t)(rnd() % (1u << 24)) * 256 * 3;
+					}
+					if (rnd() % 3) {
+						/* skip some pixels: background between spans */
+						for (j = 0; j < n; j++)
+							for (s = 0; s < 3; s++) {
+								int64_t v = (c[s] + (int64_t)dc[s] * j) >> 15;
+								line[3 * (x + j) + s] = (pl_c15)(v < 0 ? 0 : v > 32768 ? 32768 : v);
+							}
+						pl_pixel_pack_span(f, ds[k], y, x, n, c, dc, got);
+						runs++;
+					}
+					x += n;
+				}
+				pl_pixel_pack_line(f, ds[k], y, w, line, NULL, ref);
+				if (memcmp(ref, got, nb) || got[nb] != 0xA5)
+					bad++;
+			}
+	}
+	CHECK_MSG(bad == 0, "%d lines differ", bad);
+	CHECK(runs > 1000);
+}
+
 static void test_orders(void)
 {
 	static const int32_t hs[] = { 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 17, 240, 241, 480, 481 };
@@ -893,6 +961,7 @@ int main(void)
 	RUN(test_diffuse_exact);
 	RUN(test_yuv_known);
 	RUN(test_yuv_random);
+	RUN(test_pack_span);
 	RUN(test_orders);
 	return pl_test_report();
 }

@@ -108,6 +108,22 @@ pl_dither pl_dither_resolve(pl_format f, pl_dither d);
 void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
                         const pl_c15 *rgb, int16_t *err, uint8_t *out);
 
+/* Spans packed straight into the packed line, for a scan-line renderer that
+** keeps no colour line. Whether format f with dither d packs each pixel on its
+** own (not yuyv / uyvy, not error diffusion), so spans can be packed as they come: */
+int pl_pixel_span_ok(pl_format f, pl_dither d);
+/* Packs pixels [x0, x0 + n) of row y into `line` (the whole packed row) from
+** colour c (Q30 per channel at x0) stepped by dc per pixel: exactly the bytes
+** pl_pixel_pack_line() writes for the colour line clamp(c >> 15, 0, PL_C_ONE)
+** (a format's neighbouring pixels in the same byte are kept). Needs
+** pl_pixel_span_ok(f, d) and x0 >= 0. */
+void pl_pixel_pack_span(pl_format f, pl_dither d, int32_t y, int32_t x0, int32_t n,
+                        const int64_t c[3], const int32_t dc[3], uint8_t *line);
+/* Packs row y of `width` pixels of colour c: the bytes of pl_pixel_pack_line()
+** for that colour everywhere (DIFFUSE packs as ORDERED, as there with no err). */
+void pl_pixel_fill_line(pl_format f, pl_dither d, int32_t y, int32_t width, const pl_c15 c[3],
+                        uint8_t *out);
+
 /* Unpacks a packed line (pl_format_line_bytes(f, width) bytes) back to bytes
 ** R, G, B per pixel (3 * width bytes). Channels of fewer than 8 bits expand by
 ** bit replication: 1-bit 0/255, 2-bit v * 85, 3-bit (v << 5) | (v << 2) | (v >> 1),

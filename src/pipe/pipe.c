@@ -103,8 +103,9 @@ size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
 }
 
 /* Whether the frame's method may have its spans packed straight into the output
-** line (PL_M_DIRECT): pixels that pack independently and no dither (so the bytes
-** are those the colour line would give), nothing composited (no coverage, no
+** line (PL_M_DIRECT): pixels that pack independently (no pairs, no error
+** diffusion; the ordered dither is a function of (x, y), so the bytes are those
+** the colour line would give), nothing composited (no coverage, no
 ** transmission), colours only (flat, Gouraud), no fragment line, no analysis and
 ** no shadows. */
 static int can_direct(const pl_frame *fr, int want_frags)
@@ -112,7 +113,8 @@ static int can_direct(const pl_frame *fr, int want_frags)
 	const pl_render_opts *o = fr->opts;
 	const pl_scene *sc = fr->scene;
 	uint32_t k;
-	if (!fr->pipe.fast_bg || !fr->method || !(fr->method->flags & PL_M_DIRECT) || !o || !sc ||
+	if (!pl_pixel_span_ok(fr->port->format, fr->dither) || !fr->method ||
+	    !(fr->method->flags & PL_M_DIRECT) || !o || !sc ||
 	    wants_frags(fr, want_frags) || o->aa != 1 || o->shadows ||
 	    (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF) ||
 	    (fr->shade_mesh != PL_SHADE_FLAT && fr->shade_mesh != PL_SHADE_GOURAUD) ||
@@ -129,7 +131,6 @@ static int can_direct(const pl_frame *fr, int want_frags)
 static void direct_begin(pl_frame *fr)
 {
 	const pl_port *port = fr->port;
-	size_t bpp = pl_format_bpp(port->format) / 8, n = (size_t)fr->width * bpp, have;
 	uint8_t *out = fr->pipe.out[fr->pipe.out_i];
 	int err;
 	if (fr->pipe.nout == 2) {
@@ -138,61 +139,23 @@ static void direct_begin(pl_frame *fr)
 			fr->pipe.pending = err;
 		fr->pipe.out_i ^= 1;
 	}
-	pl_pixel_pack_line(port->format, fr->dither, fr->pipe.y, 1, fr->opts->background, NULL, out);
-	for (have = bpp; have < n; have *= 2)
-		memcpy(out + have, out, have * 2 <= n ? have : n - have);
+	pl_pixel_fill_line(port->format, fr->dither, fr->pipe.y, fr->width, fr->opts->background, out);
 	fr->pipe.line = out;
 	fr->pipe.covered = 0;
 }
 
 /* Direct: pixels [x0, x1) packed from colour r, g, b (Q30 at x0) stepped by
 ** drgb, clamped as the colour line would hold them. */
-#define DIRECT_RUN 32
-static void direct_rgb(pl_frame *fr, int32_t x0, int32_t x1, int64_t r, int64_t g, int64_t b,
-                       const int32_t drgb[3])
+static inline void direct_rgb(pl_frame *fr, int32_t x0, int32_t x1, int64_t r, int64_t g, int64_t b,
+                              const int32_t drgb[3])
 {
-	pl_c15 buf[3 * DIRECT_RUN];
-	pl_format f = fr->port->format;
-	size_t bpp = pl_format_bpp(f) / 8;
-	int64_t last = (int64_t)x1 - x0 - 1;
+	int64_t c[3];
+	c[0] = r;
+	c[1] = g;
+	c[2] = b;
 	fr->pipe.covered += (uint32_t)(x1 - x0);
-	if ((f == PL_FMT_RGB888 || f == PL_FMT_BGR888 || f == PL_FMT_XRGB8888 || f == PL_FMT_XBGR8888) &&
-	    r >= 0 && r <= PL_Q30_ONE && g >= 0 && g <= PL_Q30_ONE && b >= 0 && b <= PL_Q30_ONE &&
-	    r + drgb[0] * last >= 0 && r + drgb[0] * last <= PL_Q30_ONE &&
-	    g + drgb[1] * last >= 0 && g + drgb[1] * last <= PL_Q30_ONE &&
-	    b + drgb[2] * last >= 0 && b + drgb[2] * last <= PL_Q30_ONE) {
-		/* 8 bits a channel and the colour in range at both ends (so everywhere:
-		** it is affine): the bytes pl_pixel_pack_line() makes, without the
-		** colour line; X of the 32-bit formats is the background's 0xFF */
-		int swap = f == PL_FMT_BGR888 || f == PL_FMT_XRGB8888;   /* blue first */
-		uint32_t c0 = (uint32_t)(swap ? b : r), c1 = (uint32_t)g, c2 = (uint32_t)(swap ? r : b);
-		int32_t d0 = swap ? drgb[2] : drgb[0], d1 = drgb[1], d2 = swap ? drgb[0] : drgb[2];
-		uint8_t *o = fr->pipe.line + (size_t)x0 * bpp, *end = o + (size_t)(x1 - x0) * bpp;
-		for (; o < end; o += bpp) {
-			o[0] = (uint8_t)(((c0 >> 15) * 255u + 16384u) >> 15);
-			o[1] = (uint8_t)(((c1 >> 15) * 255u + 16384u) >> 15);
-			o[2] = (uint8_t)(((c2 >> 15) * 255u + 16384u) >> 15);
-			c0 = (uint32_t)((int32_t)c0 + d0);
-			c1 = (uint32_t)((int32_t)c1 + d1);
-			c2 = (uint32_t)((int32_t)c2 + d2);
-		}
-		return;
-	}
-	while (x0 < x1) {
-		int32_t n = x1 - x0 > DIRECT_RUN ? DIRECT_RUN : x1 - x0, i;
-		for (i = 0; i < n; i++) {
-			int64_t v;
-			v = pl_asr64(r, 15); buf[3 * i] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			v = pl_asr64(g, 15); buf[3 * i + 1] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			v = pl_asr64(b, 15); buf[3 * i + 2] = (pl_c15)(v < 0 ? 0 : v > PL_C_ONE ? PL_C_ONE : v);
-			r += drgb[0];
-			g += drgb[1];
-			b += drgb[2];
-		}
-		pl_pixel_pack_line(fr->port->format, fr->dither, fr->pipe.y, n, buf, NULL,
-		                   fr->pipe.line + (size_t)x0 * bpp);
-		x0 += n;
-	}
+	pl_pixel_pack_span(fr->port->format, fr->dither, fr->pipe.y, x0, x1 - x0, c, drgb,
+	                   fr->pipe.line);
 }
 
 int pl_pipe_init(pl_frame *fr, int want_frags)

@@ -440,6 +440,216 @@ void pl_pixel_pack_line(pl_format f, pl_dither d, int32_t y, int32_t width,
 	}
 }
 
+/* ---- spans packed into a line (the pipeline's DIRECT path) ----------------
+** A span of affine colour packed straight into the output line, at its absolute
+** pixel position: the bytes pl_pixel_pack_line() gives for the colour line the
+** span would have written (colour c >> 15, Q30 stepped exactly), so a method
+** needs no colour line. Each loop steps the channels in 32 bits (unsigned:
+** the step after the last pixel may leave the range) and does only the
+** quantisation's multiply, add and shift per channel. */
+
+int pl_pixel_span_ok(pl_format f, pl_dither d)
+{
+	/* yuyv / uyvy pack pixel pairs (chroma from both); diffusion carries error
+	** along the line: neither packs a span on its own */
+	return fmt_ok(f) && FMT_IN(f) && f != PL_FMT_YUYV && f != PL_FMT_UYVY &&
+	       pl_dither_resolve(f, d) != PL_DITHER_DIFFUSE;
+}
+
+/* In-range runs (every channel value in [0, 2^30] at every pixel). */
+static void span_565(unsigned ro, unsigned bo, unsigned lo, const uint16_t *tr, int32_t x,
+                     int32_t n, const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+{
+	uint8_t *o = line + 2 * (size_t)x, *end = o + 2 * (size_t)n;
+	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo];
+	uint32_t d0 = (uint32_t)dc[ro], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[bo];
+	unsigned hi = lo ^ 1u;
+	for (; o < end; o += 2, x++) {
+		uint32_t t = tr[x & 7];
+		uint32_t v = quant(c0 >> 15, 31, t) << 11 | quant(c1 >> 15, 63, t) << 5 |
+		             quant(c2 >> 15, 31, t);
+		o[lo] = (uint8_t)v;
+		o[hi] = (uint8_t)(v >> 8);
+		c0 += d0;
+		c1 += d1;
+		c2 += d2;
+	}
+}
+
+/* rgb888 / bgr888 (bpp 3) and xrgb8888 / xbgr8888 (bpp 4, X = 0xFF). */
+static void span_888(unsigned ro, unsigned bo, unsigned bpp, int32_t x, int32_t n,
+                     const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+{
+	uint8_t *o = line + bpp * (size_t)x, *end = o + bpp * (size_t)n;
+	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo];
+	uint32_t d0 = (uint32_t)dc[ro], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[bo];
+	for (; o < end; o += bpp) {
+		o[0] = q8(c0 >> 15);
+		o[1] = q8(c1 >> 15);
+		o[2] = q8(c2 >> 15);
+		if (bpp == 4)
+			o[3] = 0xFF;
+		c0 += d0;
+		c1 += d1;
+		c2 += d2;
+	}
+}
+
+static void span_332(const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
+                     const int32_t dc[3], uint8_t *line)
+{
+	uint8_t *o = line + x, *end = o + n;
+	uint32_t c0 = c[0], c1 = c[1], c2 = c[2];
+	uint32_t d0 = (uint32_t)dc[0], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[2];
+	for (; o < end; o++, x++) {
+		uint32_t t = tr[x & 7];
+		*o = (uint8_t)(quant(c0 >> 15, 7, t) << 5 | quant(c1 >> 15, 7, t) << 2 |
+		               quant(c2 >> 15, 3, t));
+		c0 += d0;
+		c1 += d1;
+		c2 += d2;
+	}
+}
+
+/* mono1 / gray4 / gray8: `bits` a pixel, MSB first; the bits of other pixels in
+** the span's first and last bytes are kept. */
+static void span_gray(unsigned bits, const uint16_t *tr, int32_t x, int32_t n,
+                      const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+{
+	uint32_t m = (1u << bits) - 1u, c0 = c[0], c1 = c[1], c2 = c[2];
+	uint32_t d0 = (uint32_t)dc[0], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[2];
+	int32_t end = x + n;
+	for (; x < end; x++) {
+		uint32_t q = quant(luma15(c0 >> 15, c1 >> 15, c2 >> 15), m, tr[x & 7]);
+		if (bits == 8) {
+			line[x] = (uint8_t)q;
+		} else {
+			unsigned per = 8u / bits, sh = 8u - bits * (1u + (unsigned)x % per);
+			uint8_t *b = line + (uint32_t)x / per;
+			*b = (uint8_t)((*b & ~(m << sh)) | q << sh);
+		}
+		c0 += d0;
+		c1 += d1;
+		c2 += d2;
+	}
+}
+
+static void span_run(pl_format f, const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
+                     const int32_t dc[3], uint8_t *line)
+{
+	switch (f) {
+	case PL_FMT_RGB565: if (FMT_IN(PL_FMT_RGB565)) span_565(0, 2, 0, tr, x, n, c, dc, line); break;
+	case PL_FMT_BGR565: if (FMT_IN(PL_FMT_BGR565)) span_565(2, 0, 0, tr, x, n, c, dc, line); break;
+	case PL_FMT_RGB565BE: if (FMT_IN(PL_FMT_RGB565BE)) span_565(0, 2, 1, tr, x, n, c, dc, line); break;
+	case PL_FMT_RGB888: if (FMT_IN(PL_FMT_RGB888)) span_888(0, 2, 3, x, n, c, dc, line); break;
+	case PL_FMT_BGR888: if (FMT_IN(PL_FMT_BGR888)) span_888(2, 0, 3, x, n, c, dc, line); break;
+	case PL_FMT_XRGB8888: if (FMT_IN(PL_FMT_XRGB8888)) span_888(2, 0, 4, x, n, c, dc, line); break;
+	case PL_FMT_XBGR8888: if (FMT_IN(PL_FMT_XBGR8888)) span_888(0, 2, 4, x, n, c, dc, line); break;
+	case PL_FMT_RGB332: if (FMT_IN(PL_FMT_RGB332)) span_332(tr, x, n, c, dc, line); break;
+	case PL_FMT_GRAY8: if (FMT_IN(PL_FMT_GRAY8)) span_gray(8, tr, x, n, c, dc, line); break;
+	case PL_FMT_GRAY4: if (FMT_IN(PL_FMT_GRAY4)) span_gray(4, tr, x, n, c, dc, line); break;
+	case PL_FMT_MONO1: if (FMT_IN(PL_FMT_MONO1)) span_gray(1, tr, x, n, c, dc, line); break;
+	default: break;
+	}
+}
+
+/* Pixels from i on (of n) for which channel value v + d i stays in the state it
+** has at i: below 0, in [0, 2^30] or above (n - i when it never leaves it). */
+static int64_t run_len(int64_t v, int64_t d, int64_t left)
+{
+	const int64_t one = (int64_t)1 << 30;
+	int64_t k;
+	if (v < 0)
+		k = d > 0 ? (-v + d - 1) / d : left;             /* until v + d k >= 0 */
+	else if (v > one)
+		k = d < 0 ? (v - one + (-d) - 1) / (-d) : left;  /* until v + d k <= 2^30 */
+	else if (d > 0)
+		k = (one - v) / d + 1;                           /* while v + d k <= 2^30 */
+	else if (d < 0)
+		k = v / (-d) + 1;                                /* while v + d k >= 0 */
+	else
+		k = left;
+	return k < left ? k : left;
+}
+
+void pl_pixel_pack_span(pl_format f, pl_dither d, int32_t y, int32_t x0, int32_t n,
+                        const int64_t c[3], const int32_t dc[3], uint8_t *line)
+{
+	const int64_t one = (int64_t)1 << 30;
+	const uint16_t *tr;
+	int64_t v[3], last = (int64_t)n - 1;
+	uint32_t u[3];
+	int32_t ds[3];
+	int k, in = 1;
+	if (n <= 0 || !fmt_ok(f))
+		return;
+	PL_ASSERT(line && x0 >= 0 && pl_pixel_span_ok(f, d));
+	/* the threshold row of row y, as pl_dither_resolve() picks it */
+	tr = fmt_bpp[f] < 24 && (d == PL_DITHER_ORDERED || d == PL_DITHER_DEFAULT) ?
+	     bayer_t[(uint32_t)y & 7u] : none_t;
+	for (k = 0; k < 3; k++) {
+		int64_t e = c[k] + (int64_t)dc[k] * last;
+		if (c[k] < 0 || c[k] > one || e < 0 || e > one)
+			in = 0;
+		u[k] = (uint32_t)c[k];
+	}
+	if (in) {
+		/* affine and in range at both ends: in range at every pixel */
+		span_run(f, tr, x0, n, u, dc, line);
+		return;
+	}
+	/* a channel leaves [0, 1]: runs where each channel is clamped (constant) or
+	** in range, at most 7 (each channel changes state at most twice) */
+	for (k = 0; k < 3; k++)
+		v[k] = c[k];
+	while (n > 0) {
+		int64_t len = n;
+		for (k = 0; k < 3; k++) {
+			int64_t l = run_len(v[k], dc[k], n);
+			if (l < len)
+				len = l;
+		}
+		for (k = 0; k < 3; k++) {
+			int clamped = v[k] < 0 || v[k] > one;
+			u[k] = (uint32_t)(v[k] < 0 ? 0 : v[k] > one ? one : v[k]);
+			ds[k] = clamped ? 0 : dc[k];
+			v[k] += (int64_t)dc[k] * len;
+		}
+		span_run(f, tr, x0, (int32_t)len, u, ds, line);
+		x0 += (int32_t)len;
+		n -= (int32_t)len;
+	}
+}
+
+void pl_pixel_fill_line(pl_format f, pl_dither d, int32_t y, int32_t width, const pl_c15 c[3],
+                        uint8_t *out)
+{
+	pl_c15 px[3 * 8];
+	size_t n = pl_format_line_bytes(f, width), have, period;
+	unsigned bits = pl_format_bpp(f), rem;
+	int32_t i, w8 = width < 8 ? width : 8;
+	if (!n)
+		return;
+	PL_ASSERT(c && out);
+	for (i = 0; i < w8; i++) {
+		px[3 * i] = c[0];
+		px[3 * i + 1] = c[1];
+		px[3 * i + 2] = c[2];
+	}
+	/* the ordered dither (and yuyv's pairs) repeat every 8 pixels: one
+	** period packed, then copied, doubling */
+	pl_pixel_pack_line(f, d, y, w8, px, NULL, out);
+	period = (size_t)bits;   /* bytes of 8 pixels */
+	if (width <= 8)
+		return;
+	for (have = period; have < n; have *= 2)
+		memcpy(out + have, out, have * 2 <= n ? have : n - have);
+	/* the padding bits of a partial last byte are zero, as pack_line leaves them */
+	rem = (unsigned)(((uint32_t)width * bits) & 7u);
+	if (rem)
+		out[n - 1] = (uint8_t)(out[n - 1] & (0xFFu << (8u - rem)));
+}
+
 /* ---- unpacking ----------------------------------------------------------- */
 
 /* Bit replication of an n-bit level to 8 bits. */
