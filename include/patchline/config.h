@@ -56,7 +56,8 @@
 #define PL_WITH_DIFFUSION 1
 #endif
 
-/* Optional features of the scan-line polygon methods (Watkins, Warnock) and of
+/* Optional features of the scan-line methods (Watkins, Warnock, and the patch
+** methods: pixel, blend, hybrid, blinn, whitted) and of
 ** pl_scene_triangles() (NNS): 0 leaves the code out of the build, for firmware
 ** that links one method (see `make lean`); asking for the feature then returns
 ** PL_ERR_UNSUPPORTED. Correctness features (near-plane clipping, penetrating

@@ -160,7 +160,7 @@ void ps_flush(psurf *ps)
 		}
 		ps->cx0 -= n - 1;
 	}
-	if (ps->aa_on) {
+	if (PL_WITH_AA && ps->aa_on) {
 		aa_flush(ps);
 		ps->cn = 0;
 		return;
@@ -315,7 +315,7 @@ static void collect_face(psurf *ps, uint16_t h, int64_t key)
 ** and drawn with ps->cmode = PL_PUT_OVER. */
 static void transparent_row(psurf *ps)
 {
-	if (ps->tsp) {
+	if (PL_WITH_TRANSPARENCY && ps->tsp) {
 		/* transparent surfaces: spans first, then drawn farthest first */
 		const ps_xmethod *xm = ps->xm;
 		ps_xmethod collect;
@@ -477,6 +477,9 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	int err, p;
 	size_t sb;
 	unsigned char *sc;
+	/* left out of this build (config.h): refused, never drawn wrongly */
+	if ((!PL_WITH_AA && fr->opts->aa > 1) || (!PL_WITH_TRANSPARENCY && has_transparent(s)))
+		return PL_ERR_UNSUPPORTED;
 	memset(&ps, 0, sizeof ps);
 	ps.fr = fr;
 	ps.xm = xm;
@@ -551,7 +554,7 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 				if (err)
 					return err;
 			}
-			if ((err = ps.naa > 1 ? run_row_aa(&ps) : run_row(&ps)))
+			if ((err = PL_WITH_AA && ps.naa > 1 ? run_row_aa(&ps) : run_row(&ps)))
 				return err;
 			retire(&ps, (y + ps.ys.step) * ps.naa);
 		}

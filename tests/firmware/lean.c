@@ -86,6 +86,19 @@ int main(void)
 	expect("mixed scene, zbuffer (kept)", render(&mixed, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_zbuffer), 0);
 	expect("teapot, watkins, aa 4 (left out)", render_aa(&fw_scene, 4, &pl_method_watkins), PL_ERR_UNSUPPORTED);
 	expect("teapot, watkins, aa 1 (kept)", render_aa(&fw_scene, 1, &pl_method_watkins), 0);
+	expect("teapot, hybrid, aa 4 (left out)", render_aa(&fw_scene, 4, &pl_method_hybrid), PL_ERR_UNSUPPORTED);
+	expect("teapot, pixel, aa 2 (left out)", render_aa(&fw_scene, 2, &pl_method_pixel), PL_ERR_UNSUPPORTED);
+	expect("teapot, hybrid, aa 1 (kept)", render_aa(&fw_scene, 1, &pl_method_hybrid), 0);
+	{
+		/* transparency left out: a transmitting material is refused */
+		pl_material glass = fw_scene.mat[0];
+		pl_scene clear = fw_scene;
+		glass.transmit = PL_Q30_ONE / 2;
+		clear.mat = &glass;
+		clear.nmat = 1;
+		expect("transparent teapot, hybrid (left out)",
+		       render(&clear, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_hybrid), PL_ERR_UNSUPPORTED);
+	}
 	printf("%d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
