@@ -526,6 +526,24 @@ static uint32_t face_slot(uint32_t fh, const wvert *a, const wvert *b, const wve
 	return cr < 0 ? fh : (fh | FACE_OUT);
 }
 
+/* Twice the signed area of triangle a, b, c (Q32 pixels^2), exact: the
+** vertices are in the guard band (|x|, |y| < 2^30), so each product < 2^62. */
+static inline int64_t tri_area(const wvert *a, const wvert *b, const wvert *c)
+{
+	return ((int64_t)b->x - a->x) * ((int64_t)c->y - a->y) -
+	       ((int64_t)b->y - a->y) * ((int64_t)c->x - a->x);
+}
+
+/* face_slot() for edge a-b of a face whose corners a, b, c (in this order)
+** have twice the area `area`, exact: face_slot's cross product is the area
+** when a is the upper end and minus it otherwise. */
+static inline uint32_t face_slot_a(uint32_t fh, const wvert *a, const wvert *b, int64_t area)
+{
+	if (!fh)
+		return 0;
+	return (a->y > b->y ? area > 0 : area < 0) ? fh : (fh | FACE_OUT);
+}
+
 /* q * 2^k / d as trunc(a / d) 2^k + trunc((a % d) 2^k / d): |a % d| < |d|, so
 ** (a % d) 2^k fits when |d| 2^k < 2^63. Saturated to +-lim. */
 static inline int64_t scaled_div(int64_t a, int64_t d, unsigned k, int64_t lim)
@@ -831,6 +849,7 @@ static int add_fan(wk *w, const wvert *v, int m, const finfo *fi)
 static int add_cell(wk *w, const wvert *v, const finfo *fi, uint16_t *const seg[4])
 {
 	uint32_t fh[3];
+	int64_t ar[3];
 	int i, err, na = nattr_of(attr_kind(fi->mode, 1));
 	for (i = 1; i <= 2; i++) {
 		wface *f;
@@ -852,11 +871,14 @@ static int add_cell(wk *w, const wvert *v, const finfo *fi, uint16_t *const seg[
 		}
 		fh[i] = h;
 	}
+	/* the orientation of each triangle once, exact: its three edges' slots */
+	ar[1] = fh[1] ? tri_area(&v[0], &v[1], &v[2]) : 0;
+	ar[2] = fh[2] ? tri_area(&v[0], &v[2], &v[3]) : 0;
 	for (i = 0; i < 4; i++) {
 		int t = i < 2 ? 1 : 2;
 		const wvert *a = &v[i], *b = &v[(i + 1) & 3];
-		const wvert *c = i == 0 ? &v[2] : i == 3 ? &v[2] : &v[0];
-		uint32_t s = face_slot(fh[t], a, b, c), eh = 0;
+		/* a, b and the third corner are in the triangle's order */
+		uint32_t s = face_slot_a(fh[t], a, b, ar[t]), eh = 0;
 		if (!s)
 			continue;
 		if (*seg[i]) {
@@ -883,8 +905,8 @@ static int add_cell(wk *w, const wvert *v, const finfo *fi, uint16_t *const seg[
 		*seg[i] = (uint16_t)eh;
 	}
 	{
-		uint32_t s0 = face_slot(fh[1], &v[0], &v[2], &v[1]);
-		uint32_t s1 = face_slot(fh[2], &v[0], &v[2], &v[3]);
+		uint32_t s0 = face_slot_a(fh[1], &v[0], &v[2], -ar[1]);   /* v0, v2, v1 */
+		uint32_t s1 = face_slot_a(fh[2], &v[0], &v[2], ar[2]);
 		if ((s0 || s1) && (err = add_edge(w, &v[0], &v[2], s0 ? s0 : s1, s0 ? s1 : 0)))
 			return err;
 	}
