@@ -80,7 +80,8 @@ static int wants_frags(const pl_frame *fr, int want)
 ** each pixel's normal is dead once its colour is made, in the same 3 x 16 bits.
 ** Not when the normals must survive the line (aux), when surface analysis reads
 ** them beside its colour, or when antialiasing sub-rows copy normals into the
-** line after composing (psurf). Saves 6 bytes a pixel. */
+** line after composing (psurf). Saves 6 bytes a pixel, and with one line
+** buffer 2 more (the packed line goes into the depths, pl_pipe_init). */
 static int acc_in_nrm(const pl_frame *fr, int want_frags)
 {
 	const pl_render_opts *o = fr->opts;
@@ -94,7 +95,8 @@ size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
 	size_t n = (acc_in_nrm(fr, want_frags) ? 0 : 3 * w * sizeof(pl_c15)) + w * sizeof(uint16_t) +
 	           2 * ALIGN_PAD;
 	unsigned nout = fr->port->line_buffers == 2 ? 2 : 1;
-	n += nout * (pl_format_line_bytes(fr->port->format, fr->width) + ALIGN_PAD);
+	if (!(acc_in_nrm(fr, want_frags) && nout == 1))   /* else the line is packed into depth */
+		n += nout * (pl_format_line_bytes(fr->port->format, fr->width) + ALIGN_PAD);
 	if (fr->dither == PL_DITHER_DIFFUSE)
 		n += PL_DIFFUSE_ERR_LEN(w) * sizeof(int16_t) + ALIGN_PAD;
 	if (wants_frags(fr, want_frags))
@@ -183,7 +185,10 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t));
 	if ((!fr->pipe.acc_nrm && !fr->pipe.acc) || !fr->pipe.cov)
 		return PL_ERR_NOMEM;
-	for (i = 0; i < fr->pipe.nout; i++)
+	/* acc_nrm with one line buffer: the packed line goes into the fragment
+	** line's depths, dead too once the colours are made (at most 4 bytes a
+	** pixel, as a depth); the port has sent it before the next row begins */
+	for (i = 0; i < fr->pipe.nout && !(fr->pipe.acc_nrm && fr->pipe.nout == 1); i++)
 		if (!(fr->pipe.out[i] = pl_arena_alloc(fr->arena, fr->pipe.line_bytes)))
 			return PL_ERR_NOMEM;
 	if (fr->dither == PL_DITHER_DIFFUSE &&
@@ -194,6 +199,10 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 		return PL_ERR_NOMEM;
 	if (fr->pipe.acc_nrm)
 		fr->pipe.acc = (pl_c15 *)(void *)fr->pipe.own.nrm;
+	if (fr->pipe.acc_nrm && fr->pipe.nout == 1) {
+		PL_ASSERT(fr->pipe.line_bytes <= w * sizeof(pl_depth));
+		fr->pipe.out[0] = (uint8_t *)(void *)fr->pipe.own.depth;
+	}
 	/* acc and cov start empty for the whole line; later rows clear only what the
 	** row before them wrote */
 	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
