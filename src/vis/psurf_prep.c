@@ -982,7 +982,7 @@ static int prep_sil(psurf *ps, ps_piece *pc, prep_scratch *sc)
 	/* the block: header, pieces, samples */
 	{
 		size_t bytes = sil_size(ns, nsilp);
-		uint32_t hnd = pl_pool_alloc(&ps->pool, bytes);
+		uint32_t hnd = pl_pool_alloc_fit(&ps->pool, bytes);
 		ps_sil *sl;
 		if (!hnd)
 			return PL_ERR_NOMEM;
@@ -1010,8 +1010,8 @@ void ps_free_piece(psurf *ps, uint16_t h)
 {
 	ps_piece *pc = pl_pool_ptr(&ps->pool, h);
 	if (pc->sil)
-		pl_pool_free(&ps->pool, pc->sil, sil_bytes(pl_pool_ptr(&ps->pool, pc->sil)));
-	pl_pool_free(&ps->pool, h, sizeof(ps_piece));
+		pl_pool_free_fit(&ps->pool, pc->sil, sil_bytes(pl_pool_ptr(&ps->pool, pc->sil)));
+	pl_pool_free_fit(&ps->pool, h, sizeof(ps_piece));
 }
 
 /* Hull of the net: 0 fully in front of the near plane and on screen, 1 fully
@@ -1088,7 +1088,7 @@ static void set_frame(const psurf *ps, ps_piece *pc, net b)
 static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, pl_q30 s0,
                        pl_q30 t0, uint32_t lev)
 {
-	uint32_t h = pl_pool_alloc(&ps->pool, sizeof(ps_piece));
+	uint32_t h = pl_pool_alloc_fit(&ps->pool, sizeof(ps_piece));
 	ps_piece *pc;
 	int collapsed, err, k;
 	int32_t r0 = INT32_MAX, r1 = INT32_MIN;
@@ -1118,7 +1118,7 @@ static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, p
 	prep_edges(ps, pc, sc);
 	err = prep_sil(ps, pc, sc);
 	if (err) {
-		pl_pool_free(&ps->pool, h, sizeof(ps_piece));
+		pl_pool_free_fit(&ps->pool, h, sizeof(ps_piece));
 		return err;
 	}
 	for (k = 0; k < pc->nedge; k++) {

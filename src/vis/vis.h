@@ -139,7 +139,8 @@ size_t pl_scene_triangles_bytes(const pl_frame *fr);
 **    increase). Retiring a primitive after its last row is the method's job (it
 **    knows y1).
 ** 3. The active set lives in a pool (pl_pool): fixed 8-byte units carved from
-**    the top of the arena on demand, with a free list per block size, so blocks
+**    the top of the arena on demand, with a free list per block size (or, for
+**    blocks of many sizes, one list with best fit and merging), so blocks
 **    can be given back in any order (a face after its last row, a patch's grid
 **    line once the cells using it are built). The arena peak is then the largest
 **    active set, not the scene. pl_pool_reset() frees everything at once (the
@@ -218,6 +219,7 @@ typedef struct pl_pool {
 	uint16_t cls_head[PL_POOL_CLASSES];  /* first free block of that size, 0 = none */
 	int ncls;
 	uint16_t small[PL_POOL_SMALL];       /* free lists of blocks of 1..31 units */
+	uint16_t fit;                        /* first free block of the _fit calls, 0 = none */
 } pl_pool;
 
 /* An empty pool growing at the current top of `a`. */
@@ -230,6 +232,13 @@ void pl_pool_reset(pl_pool *p);
 uint32_t pl_pool_alloc(pl_pool *p, size_t bytes);
 /* Frees a block of `bytes` bytes (the same size it was allocated with). */
 void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes);
+/* The same for blocks of many sizes (patch pieces, silhouette data): best fit
+** among the free blocks of these two calls, split, merged when freed; a block
+** from pl_pool_alloc_fit() must be freed with pl_pool_free_fit(). */
+uint32_t pl_pool_alloc_fit(pl_pool *p, size_t bytes);
+void pl_pool_free_fit(pl_pool *p, uint32_t h, size_t bytes);
+/* u new units at the top (internal to the pool's calls). */
+uint32_t pl_pool_alloc_carve(pl_pool *p, uint32_t u);
 /* The memory of block h (h != 0). */
 static inline void *pl_pool_ptr(const pl_pool *p, uint32_t h)
 {

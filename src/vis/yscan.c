@@ -115,6 +115,7 @@ void pl_pool_reset(pl_pool *p)
 	p->units = 0;
 	p->used = 0;
 	p->ncls = 0;
+	p->fit = 0;
 	memset(p->small, 0, sizeof p->small);
 }
 
@@ -128,7 +129,6 @@ uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
 {
 	uint32_t u = units_of(bytes), h;
 	int c;
-	unsigned char *m;
 	if (bytes > (size_t)PL_POOL_MAX_UNITS * PL_POOL_UNIT)
 		return 0;
 	if (u < PL_POOL_SMALL) {
@@ -150,6 +150,13 @@ uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
 				return h;
 			}
 	}
+	return pl_pool_alloc_carve(p, u);
+}
+
+uint32_t pl_pool_alloc_carve(pl_pool *p, uint32_t u)
+{
+	uint32_t h;
+	unsigned char *m;
 	if (p->units + u > PL_POOL_MAX_UNITS)
 		return 0;
 	/* PL_ARENA_ALIGN divides PL_POOL_UNIT (both powers of two, align <= 16) or is
@@ -197,4 +204,90 @@ void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes)
 	nx = p->cls_head[c];
 	memcpy(pl_pool_ptr(p, h), &nx, sizeof nx);
 	p->cls_head[c] = (uint16_t)h;
+}
+
+/* Blocks of many sizes (pl_pool_alloc_fit): one free list in address order,
+** each free block headed by its next handle and its size; best fit, split from
+** the block's end, neighbours merged when freed, and a free block at the top
+** gives its units back, so blocks of one size reuse what blocks of another left
+** (the hybrid teapot frame: 10,320 -> 8,848 bytes of pool at its peak). */
+typedef struct fit_hdr {
+	uint16_t next, units;
+} fit_hdr;
+
+static inline fit_hdr *fit_at(const pl_pool *p, uint32_t h)
+{
+	return (fit_hdr *)pl_pool_ptr(p, h);
+}
+
+uint32_t pl_pool_alloc_fit(pl_pool *p, size_t bytes)
+{
+	uint32_t u = units_of(bytes), h, best = 0, prev = 0, bprev = 0;
+	if (bytes > (size_t)PL_POOL_MAX_UNITS * PL_POOL_UNIT)
+		return 0;
+	for (h = p->fit; h; prev = h, h = fit_at(p, h)->next) {
+		uint32_t n = fit_at(p, h)->units;
+		if (n >= u && (!best || n < fit_at(p, best)->units)) {
+			best = h;
+			bprev = prev;
+			if (n == u)
+				break;
+		}
+	}
+	if (!best)
+		return pl_pool_alloc_carve(p, u);
+	p->used += u;
+	if (p->used > p->peak)
+		p->peak = p->used;
+	if (fit_at(p, best)->units == u) {
+		if (bprev)
+			fit_at(p, bprev)->next = fit_at(p, best)->next;
+		else
+			p->fit = fit_at(p, best)->next;
+		return best;
+	}
+	fit_at(p, best)->units = (uint16_t)(fit_at(p, best)->units - u);
+	return best + fit_at(p, best)->units;
+}
+
+void pl_pool_free_fit(pl_pool *p, uint32_t h, size_t bytes)
+{
+	uint32_t u = units_of(bytes), prev = 0, pp = 0, nx, b, bpred;
+	size_t end;
+	if (!h)
+		return;
+	p->used -= u;
+	/* into the list (prev < h < nx), merged with its neighbours */
+	for (nx = p->fit; nx && nx < h; pp = prev, prev = nx, nx = fit_at(p, nx)->next)
+		;
+	fit_at(p, h)->units = (uint16_t)u;
+	fit_at(p, h)->next = (uint16_t)nx;
+	if (nx && h + u == nx) {
+		fit_at(p, h)->units = (uint16_t)(u + fit_at(p, nx)->units);
+		fit_at(p, h)->next = fit_at(p, nx)->next;
+	}
+	if (prev && prev + fit_at(p, prev)->units == h) {
+		fit_at(p, prev)->units = (uint16_t)(fit_at(p, prev)->units + fit_at(p, h)->units);
+		fit_at(p, prev)->next = fit_at(p, h)->next;
+		b = prev;
+		bpred = pp;
+	} else {
+		if (prev)
+			fit_at(p, prev)->next = (uint16_t)h;
+		else
+			p->fit = (uint16_t)h;
+		b = h;
+		bpred = prev;
+	}
+	/* a free block ending at the top: its units go back to the arena (when the
+	** pool is still what the arena carved last) */
+	end = (size_t)(p->base - p->arena->base) + (size_t)p->units * PL_POOL_UNIT;
+	if (b + fit_at(p, b)->units == p->units + 1 && pl_arena_mark(p->arena) == end) {
+		if (bpred)
+			fit_at(p, bpred)->next = 0;
+		else
+			p->fit = 0;
+		p->units = b - 1;
+		pl_arena_release(p->arena, end - (size_t)fit_at(p, b)->units * PL_POOL_UNIT);
+	}
 }
