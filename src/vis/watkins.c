@@ -194,7 +194,25 @@ static inline wedge *EDGE(const wk *w, uint32_t h) { return pl_pool_ptr(&w->pool
 /* ---- small helpers ----------------------------------------------------- */
 
 static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p);
+static void eye16(const wk *w, const pl_patch *p, pl_vec3 e[4][4]);
 static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y);
+
+/* floor(v / 2^n), and v / 2^n rounded to nearest with ties up (n >= 1). GCC
+** and clang define >> of a negative value as the arithmetic shift (as fast.h's
+** pl_fsar): one instruction; other compilers get pl_asr64(). */
+static inline int64_t sar64(int64_t v, unsigned n)
+{
+#if defined(__GNUC__)
+	return v >> n;
+#else
+	return pl_asr64(v, n);
+#endif
+}
+
+static inline int64_t rnd64(int64_t v, unsigned n)
+{
+	return sar64(v + ((int64_t)1 << (n - 1)), n);
+}
 
 static inline int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
 {
@@ -223,7 +241,7 @@ static inline int64_t floor_div(int64_t a, int64_t d)
 static inline int32_t sub_first(const wk *w, int64_t y)
 {
 	int64_t num = y * 2 * w->naa - PL_Q16_ONE;
-	return (int32_t)clamp64(pl_asr64(num + 2 * PL_Q16_ONE - 1, 17), -(INT32_MAX / 2), INT32_MAX / 2);
+	return (int32_t)clamp64(sar64(num + 2 * PL_Q16_ONE - 1, 17), -(INT32_MAX / 2), INT32_MAX / 2);
 }
 
 /* The first and last row with a sub-row centre in [y, ...) or (..., y). */
@@ -237,21 +255,12 @@ static inline int32_t row_last(const wk *w, int64_t y)
 	return (int32_t)floor_div((int64_t)sub_first(w, y) - 1, w->naa);
 }
 
-/* The smallest s such that every |v[i]| >> s <= lim, for lim = 2^k - 1 (every
-** caller's): then |v| >> s <= lim iff bits(|v|) - s <= k, and the largest
-** bit length is that of the OR of the magnitudes. */
-static unsigned fit_shift(const int64_t *v, int n, int64_t lim)
+/* The smallest s such that every |v[i]| >> s < 2^30. */
+static inline unsigned shift30(const int64_t v[3])
 {
-	uint64_t m = 0;
-	unsigned bm, bl;
-	int i;
-	for (i = 0; i < n; i++)
-		m |= v[i] < 0 ? (uint64_t)0 - (uint64_t)v[i] : (uint64_t)v[i];
-	if (m <= (uint64_t)lim)
-		return 0;
-	bm = 64u - (unsigned)__builtin_clzll(m);
-	bl = lim > 0 ? 64u - (unsigned)__builtin_clzll((uint64_t)lim) : 0u;
-	return bm - bl;
+	uint64_t m = (uint64_t)(v[0] < 0 ? -v[0] : v[0]) | (uint64_t)(v[1] < 0 ? -v[1] : v[1]) |
+	             (uint64_t)(v[2] < 0 ? -v[2] : v[2]);
+	return m < (uint64_t)1 << 30 ? 0u : 34u - (unsigned)__builtin_clzll(m);
 }
 
 static int grow_slow(wk *w, uint32_t *h, uint16_t **ptr, uint32_t *cap, uint32_t need)
@@ -313,7 +322,7 @@ static uint32_t pack_attrs(int kind, const int32_t a[3])
 	uint32_t v = 0;
 	if (kind == AT_RGB) {
 		for (k = 0; k < 3; k++) {
-			int64_t c = pl_rshr64(a[k], 20);           /* Q30 -> 10 bits */
+			int64_t c = rnd64(a[k], 20);               /* Q30 -> 10 bits */
 			v |= (uint32_t)(c < 0 ? 0 : c > 1023 ? 1023 : c) << (10 * k);
 		}
 	} else if (kind == AT_NRM) {
@@ -554,22 +563,6 @@ static inline int64_t scaled_div(int64_t a, int64_t d, unsigned k, int64_t lim)
 	return clamp64(q * pow2(k) + r * pow2(k) / d, -lim, lim);
 }
 
-/* floor(v / 2^n), and v / 2^n rounded to nearest with ties up (n >= 1). GCC
-** and clang define >> of a negative value as the arithmetic shift (as fast.h's
-** pl_fsar): one instruction; other compilers get pl_asr64(). */
-static inline int64_t sar64(int64_t v, unsigned n)
-{
-#if defined(__GNUC__)
-	return v >> n;
-#else
-	return pl_asr64(v, n);
-#endif
-}
-
-static inline int64_t rnd64(int64_t v, unsigned n)
-{
-	return sar64(v + ((int64_t)1 << (n - 1)), n);
-}
 
 /* 2^30 / sqrt(x) at the middles x = (i + 1/2) / 64 of [1/4, 1), i = 16..63. */
 static const uint32_t rsq_tab[48] = {
@@ -707,8 +700,10 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 static int face_planes(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
                        int32_t naa)
 {
+#if !defined(__OPTIMIZE_SIZE__)
 	if (na == 3 && naa == 1)
 		return planes_n(f, v0, v1, v2, 3, 1);
+#endif
 	return planes_n(f, v0, v1, v2, na, naa);
 }
 
@@ -1141,11 +1136,8 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 		return poly_rows(w, e, n, y0, y1);
 	} else {
 		pl_vec3 e[4][4];
-		const pl_patch *p = &ob->patches->patch[i];
-		int clip, a, b;
-		for (a = 0; a < 4; a++)
-			for (b = 0; b < 4; b++)
-				e[a][b] = fast_eye(&w->fr->cam, p->b[a][b]);
+		int clip;
+		eye16(w, &ob->patches->patch[i], e);
 		hull_rows(w, (const pl_vec3 (*)[4])e, y0, y1, &clip);
 		return 0;
 	}
@@ -1270,14 +1262,19 @@ static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 ** 0, or 1 when a point cannot be projected (the patch must be clipped). */
 typedef int64_t eye_cp[4][4][3];   /* [a across][b along][xyz], eye space */
 
+static void eye16(const wk *w, const pl_patch *p, pl_vec3 e[4][4])
+{
+	int i, j;
+	for (i = 0; i < 4; i++)
+		for (j = 0; j < 4; j++)
+			e[i][j] = fast_eye(&w->fr->cam, p->b[i][j]);
+}
+
 /* The eye-space control points of patch p, from the one-patch cache. */
 static const pl_vec3 (*patch_eye(wk *w, const pl_patch *p))[4]
 {
-	int i, j;
 	if (w->eye_of != p) {
-		for (i = 0; i < 4; i++)
-			for (j = 0; j < 4; j++)
-				w->eye[i][j] = fast_eye(&w->fr->cam, p->b[i][j]);
+		eye16(w, p, w->eye);
 		w->eye_of = p;
 	}
 	return (const pl_vec3 (*)[4])w->eye;
@@ -1315,7 +1312,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 		P = (const int64_t (*)[4][3])Pbuf;
 	}
 	for (b = 0; b < 4; b++)
-		for (c = 0; c < 3; c++) {
+		for (c = positions_only ? 1 : 0; c < 3; c++) {   /* x is not needed for rows */
 			C[b][c] = rnd64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
 			                    wi[3] * P[3][b][c], 30);
 			if (!positions_only)
@@ -1363,7 +1360,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			const int64_t *ds = ps->dir ? db : da, *dt = ps->dir ? da : db;
 			int64_t cr[3];
 			int32_t s3[3], t3[3];
-			unsigned sh = fit_shift(ds, 3, INT32_MAX / 2), th = fit_shift(dt, 3, INT32_MAX / 2);
+			unsigned sh = shift30(ds), th = shift30(dt);
 			for (c = 0; c < 3; c++) {
 				s3[c] = (int32_t)(sh ? rnd64(ds[c], sh) : ds[c]);
 				t3[c] = (int32_t)(th ? rnd64(dt[c], th) : dt[c]);
