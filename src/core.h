@@ -227,6 +227,12 @@ static inline int pl_line_rgb_ok(const pl_frame *fr)
 {
 	return fr->pipe.frags == NULL;
 }
+/* Between rows (after pl_line_end(), before the next pl_line_begin(), which
+** clears it) the pipeline's own fragment line holds nothing: its depth, id and
+** normal arrays (12 bytes a pixel, one block aligned to PL_ARENA_ALIGN) may serve
+** a method as scratch there. Returns them and their size in *bytes, or NULL
+** (no own fragment line, or inside a row). */
+void *pl_line_idle(pl_frame *fr, size_t *bytes);
 /* Uses `fl` as this row's fragment line (buffer methods): its fragments are
 ** shaded as if they had been put with PL_PUT_RESOLVE. fl stays the caller's; the
 ** pipeline may turn its normals towards the viewer in place. */

@@ -31,9 +31,11 @@ int pl_fragline_alloc(pl_arena *a, int32_t width, unsigned fields, pl_fragline *
 {
 	size_t w = (size_t)width;
 	int rgb = (fields & PL_FL_RGB) != 0, st = (fields & PL_FL_ST) != 0;
-	fl->depth = pl_arena_array(a, w, sizeof *fl->depth);
-	fl->id = pl_arena_array(a, w, sizeof *fl->id);
-	fl->nrm = pl_arena_array(a, 3 * w, sizeof *fl->nrm);
+	/* depth, id and nrm in one block (pl_line_idle hands it out between rows) */
+	unsigned char *m = pl_arena_array(a, w, sizeof(pl_depth) + sizeof(uint16_t) + 3 * sizeof(int16_t));
+	fl->depth = (pl_depth *)(void *)m;
+	fl->id = m ? (uint16_t *)(void *)(m + w * sizeof(pl_depth)) : NULL;
+	fl->nrm = m ? (int16_t *)(void *)(m + w * (sizeof(pl_depth) + sizeof(uint16_t))) : NULL;
 	fl->rgb = rgb ? pl_arena_array(a, 3 * w, sizeof *fl->rgb) : NULL;
 	fl->lit = rgb ? pl_arena_array(a, w, sizeof *fl->lit) : NULL;
 	fl->st = st ? pl_arena_array(a, 2 * w, sizeof *fl->st) : NULL;
@@ -43,6 +45,15 @@ int pl_fragline_alloc(pl_arena *a, int32_t width, unsigned fields, pl_fragline *
 		memset(fl->st, 0, 2 * w * sizeof *fl->st);
 	pl_fragline_clear(fl, width);
 	return 0;
+}
+
+void *pl_line_idle(pl_frame *fr, size_t *bytes)
+{
+	*bytes = 0;
+	if (!fr->pipe.own.depth || fr->pipe.y >= 0)
+		return NULL;
+	*bytes = (size_t)fr->width * (sizeof(pl_depth) + sizeof(uint16_t) + 3 * sizeof(int16_t));
+	return fr->pipe.own.depth;
 }
 
 void pl_fragline_clear(pl_fragline *fl, int32_t width)

@@ -40,10 +40,16 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 	return ps_patch_rows(ps, &ob->patches->patch[i], y0, y1);
 }
 
-static size_t chunk_bytes(void)
+/* The fragment chunk: depths and normals, (s, t) when the frame keeps them,
+** colours when fragments may carry them (Gouraud patches, polygons). */
+static size_t chunk_bytes(const pl_frame *fr)
 {
-	return PS_CHUNK * (sizeof(pl_depth) + 3 * sizeof(pl_q30) + 2 * sizeof(pl_q30) + 3 * sizeof(pl_c15)) +
-	       4 * PL_ARENA_ALIGN;
+	size_t per = sizeof(pl_depth) + 3 * sizeof(pl_q30);
+	if (fr->keep_st)
+		per += 2 * sizeof(pl_q30);
+	if (pl_fragline_fields(fr) & PL_FL_RGB)
+		per += 3 * sizeof(pl_c15);
+	return PS_CHUNK * per + 4 * PL_ARENA_ALIGN;
 }
 
 static int has_transparent(const pl_scene *s)
@@ -68,7 +74,7 @@ size_t ps_arena_bytes(const pl_frame *fr)
 {
 	const pl_scene *s = fr->scene;
 	size_t n = pl_yscan_bytes(fr, pl_scene_prims(s)) + ((size_t)s->nobj + 1) * sizeof(uint32_t);
-	size_t sc = ps_scratch_bytes(), ch = chunk_bytes() + PS_XSCRATCH;
+	size_t sc = ps_scratch_bytes(), ch = chunk_bytes(fr) + PS_XSCRATCH;
 	size_t per = sizeof(ps_piece) + sizeof(ps_sil) + PS_MAX_SAMP * sizeof(ps_samp) + PS_MAX_SILP * sizeof(ps_silp) + 64;
 	n += (sc > ch ? sc : ch) + 4 * PL_ARENA_ALIGN;
 	if (has_transparent(s))
@@ -147,7 +153,7 @@ void ps_flush(psurf *ps)
 				ps->cnrm[3 * i + k] = ps->cnrm[3 * j + k];
 				ps->cnrm[3 * j + k] = t;
 			}
-			for (k = 0; k < 2; k++) {
+			for (k = 0; k < 2 && ps->need_st; k++) {
 				pl_q30 t = ps->cst[2 * i + k];
 				ps->cst[2 * i + k] = ps->cst[2 * j + k];
 				ps->cst[2 * j + k] = t;
@@ -188,6 +194,8 @@ static void frag(psurf *ps, const ps_piece *pc, uint32_t id, uint16_t mat, int32
 	int32_t i;
 	if (x < 0 || x >= ps->fr->width)
 		return;
+	if (!ps->crgb)
+		rgb = NULL;   /* cannot happen: colours come only with PL_FL_RGB */
 	if (ps->cn && ps->crgb_on != (rgb != NULL))
 		ps_flush(ps);
 	ps->crgb_on = rgb != NULL;
@@ -475,8 +483,9 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	const pl_scene *s = fr->scene;
 	uint32_t k, n = 0;
 	int err, p;
-	size_t sb;
+	size_t sb, idle_bytes;
 	unsigned char *sc;
+	void *idle;
 	/* left out of this build (config.h): refused, never drawn wrongly */
 	if ((!PL_WITH_AA && fr->opts->aa > 1) || (!PL_WITH_TRANSPARENCY && has_transparent(s)))
 		return PL_ERR_UNSUPPORTED;
@@ -501,21 +510,27 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 		return err;
 	if ((err = pl_yscan_init(&ps.ys, fr, n, prim_rows, &ps)))
 		return err;
-	sb = ps_scratch_bytes();
-	if (sb < chunk_bytes() + PS_XSCRATCH)
-		sb = chunk_bytes() + PS_XSCRATCH;
+	/* pieces are prepared only between rows: in the pipeline's idle fragment
+	** line when it is large enough, else in the scratch the chunk and the X
+	** scans use during rows */
+	idle = pl_line_idle(fr, &idle_bytes);
+	if (idle_bytes < ps_scratch_bytes())
+		idle = NULL;
+	sb = chunk_bytes(fr) + PS_XSCRATCH;
+	if (!idle && sb < ps_scratch_bytes())
+		sb = ps_scratch_bytes();
 	sc = pl_arena_alloc(fr->arena, sb);
 	if (!sc)
 		return PL_ERR_NOMEM;
-	ps.scratch = sc;
-	ps.scratch_bytes = sb;
-	/* the chunk shares the scratch: pieces are prepared only between rows */
+	ps.scratch = idle ? idle : sc;
+	ps.scratch_bytes = idle ? idle_bytes : sb;
 	ps.cz = (pl_depth *)(void *)sc;
 	ps.cnrm = (pl_q30 *)(void *)(sc + PS_CHUNK * sizeof(pl_depth));
-	ps.cst = ps.cnrm + 3 * PS_CHUNK;
-	ps.crgb = (pl_c15 *)(void *)(ps.cst + 2 * PS_CHUNK);
-	ps.xscr = sc + chunk_bytes();
-	ps.xscr_bytes = sb - chunk_bytes();
+	ps.cst = ps.need_st ? ps.cnrm + 3 * PS_CHUNK : NULL;
+	ps.crgb = pl_fragline_fields(fr) & PL_FL_RGB
+	              ? (pl_c15 *)(void *)(ps.cnrm + (ps.need_st ? 5 : 3) * PS_CHUNK) : NULL;
+	ps.xscr = sc + chunk_bytes(fr);
+	ps.xscr_bytes = sb - chunk_bytes(fr);
 	if (has_transparent(s)) {
 		ps.tsp = pl_arena_array(fr->arena, PS_MAX_TSPANS, sizeof(ps_tspan));
 		if (!ps.tsp)
