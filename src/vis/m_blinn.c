@@ -369,8 +369,8 @@ static void whitted_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 
 /* ---- the methods ------------------------------------------------------------------------ */
 
-static const ps_xmethod blinn_x = { blinn_span, 0 };
-static const ps_xmethod whitted_x = { whitted_span, 1 };
+static const ps_xmethod blinn_x = { blinn_span, 0, 0 };
+static const ps_xmethod whitted_x = { whitted_span, 1, 0 };
 
 static int mode_of(const pl_frame *fr)
 {

@@ -754,6 +754,9 @@ static int accept(const hyb *h, const endd *a, const endd *b, int L, int step, i
 }
 
 #define HSTACK 12
+#ifndef HYB_SHORT_N
+#define HYB_SHORT_N 12
+#endif
 #ifndef HYB_PIX_L
 #define HYB_PIX_L 4
 #endif
@@ -777,7 +780,7 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	xs = ltr ? p0 : p1;
 	xe = ltr ? p1 : p0;
 	n = (xe - xs) * step;
-	if (n <= 2 && h->adaptive) {
+	if (n <= HYB_SHORT_N && h->adaptive) {
 		/* a span of at most three pixels: every pixel exactly (cheaper than ends) */
 		ps_pixels(ps, pc, sp);
 		return;
@@ -910,7 +913,10 @@ static int64_t tol_rad(pl_q16 deg)
 	return (int64_t)deg * 18740330 >> 16;     /* 18740330 = pi / 180 * 2^30 */
 }
 
-static const ps_xmethod hyb_x = { hyb_span, 0 };
+#ifndef HYB_PX_BITS
+#define HYB_PX_BITS 12
+#endif
+static const ps_xmethod hyb_x = { hyb_span, 0, HYB_PX_BITS };
 
 static int blend_render(pl_frame *fr)
 {

@@ -8,7 +8,7 @@
 ** exact reference of the other methods. */
 #include "psurf.h"
 
-static const ps_xmethod pixel_x = { ps_pixels, 0 };
+static const ps_xmethod pixel_x = { ps_pixels, 0, 0 };
 
 static int pixel_render(pl_frame *fr)
 {

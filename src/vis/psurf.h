@@ -169,6 +169,9 @@ typedef struct ps_xmethod {
 	/* silhouettes approximated (Whitted): span ends on contours are not
 	** refined by Newton but taken from the traced samples' Hermite cubics */
 	int approx_sil;
+	/* ps_pixels' Newton converges to 2^-px_bits pixels (0: 14, the pixel
+	** method's reference precision) */
+	unsigned px_bits;
 } ps_xmethod;
 
 /* A solved point on the row: local (u, v), image x, the evaluation there. */

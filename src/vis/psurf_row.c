@@ -1002,6 +1002,7 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 	int64_t xend, xfar;
 	pl_q30 ufar, vfar, hu[3] = { 0, 0, 0 }, hv[3] = { 0, 0, 0 };
 	int nh = 0;                       /* solved pixels so far (hu, hv: the last three) */
+	unsigned bits = ps->xm->px_bits ? ps->xm->px_bits : 14;
 	if (p0 < 0)
 		p0 = 0;
 	if (p1 > ps->fr->width - 1)
@@ -1030,7 +1031,7 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		else {
 			pl_fpatch_eval(&pc->fp, p.u, p.v, 1, &p.f);
 			p.order = 1;
-			err = ps_walk_to(ps, pc, &p, xc, sp->side, 1);
+			err = ps_walk_to_bits(ps, pc, &p, xc, sp->side, 1, bits);
 		}
 		if (err) {
 			ps->n_newton_fail++;
@@ -1043,12 +1044,8 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		if (x != xs) {
 			/* the last pixels before a fold: from the fold (x ~ sqrt there) */
 			int err = -1;
-			if (fkind == PS_END_FOLD && ps_abs64(xc - xfar) < 2 * PL_Q16_ONE) {
-				ps_pt q = p;
-				err = ps_from_fold(ps, pc, ufar, vfar, xfar, xc, sp->side, 1, &q);
-				if (!err)
-					p = q;
-			} else if (nh >= 2) {
+			int nearfold = fkind == PS_END_FOLD && ps_abs64(xc - xfar) < 2 * PL_Q16_ONE;
+			if (nh >= 2) {
 				/* scan-line coherence along the row: the previous pixels' (u, v)
 				** extrapolated (quadratically from three, linearly from two) land
 				** within far less than the first-order prediction's u'' / 2, so
@@ -1064,11 +1061,17 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 				}
 				q.u = (pl_q30)(pu < 0 ? 0 : pu > PL_Q30_ONE ? PL_Q30_ONE : pu);
 				q.v = (pl_q30)(pv < 0 ? 0 : pv > PL_Q30_ONE ? PL_Q30_ONE : pv);
-				err = ps_solve_bits(ps, pc, xc, 1, sp->side, 4, 14, 0, &q);
+				err = ps_solve_bits(ps, pc, xc, 1, sp->side, 4, bits, 0, &q);
 				if (!err)
 					p = q;
 			}
-			if (err && ps_walk_to(ps, pc, &p, xc, sp->side, 1)) {
+			if (err && nearfold) {
+				ps_pt q = p;
+				err = ps_from_fold(ps, pc, ufar, vfar, xfar, xc, sp->side, 1, &q);
+				if (!err)
+					p = q;
+			}
+			if (err && ps_walk_to_bits(ps, pc, &p, xc, sp->side, 1, bits)) {
 				ps->n_newton_fail++;
 				break;
 			}
