@@ -68,7 +68,7 @@ static inline int64_t clamp64(int64_t v, int64_t lim)
 	return v > lim ? lim : v < -lim ? -lim : v;
 }
 
-static unsigned bitlen_v(const int64_t *v, int n)
+PL_FINLINE unsigned bitlen_v(const int64_t *v, int n)
 {
 	uint64_t m = 0;
 	int i;
@@ -101,13 +101,14 @@ static void normal_family(const psurf *ps, const ps_piece *pc, const pl_fpoint *
 		}
 	a = (int)bitlen_v(&S[0][0], 18) - 29;
 	b = (int)bitlen_v(&R[0][0], 18) - 29;
-	for (i = 0; i < 6; i++)
-		for (k = 0; k < 3; k++) {
-			if (a > 0)
+	if (a > 0)
+		for (i = 0; i < 6; i++)
+			for (k = 0; k < 3; k++)
 				S[i][k] = pl_fsar(S[i][k], (unsigned)a);
-			if (b > 0)
+	if (b > 0)
+		for (i = 0; i < 6; i++)
+			for (k = 0; k < 3; k++)
 				R[i][k] = pl_fsar(R[i][k], (unsigned)b);
-		}
 	memset(m, 0, sizeof m);
 	/* m = Ps x R; m_u = Pss x R + Ps x Rs; m_v = Pst x R + Ps x Rt;
 	** m_uu = Psss x R + 2 Pss x Rs + Ps x Rss;
@@ -141,9 +142,9 @@ static void normal_family(const psurf *ps, const ps_piece *pc, const pl_fpoint *
 	}
 	/* (the t sums may reach 2^61.6: fine in int64) */
 	sh = (int)bitlen_v(&m[0][0], 18) - 29;
-	for (i = 0; i < 6; i++)
-		for (k = 0; k < 3; k++)
-			if (sh > 0)
+	if (sh > 0)
+		for (i = 0; i < 6; i++)
+			for (k = 0; k < 3; k++)
 				m[i][k] = pl_fsar(m[i][k], (unsigned)sh);
 	/* eye space: (F m_x, -F m_y, (ox - cx) m_x + (oy - cy) m_y - 2^kw m_z) / 2^kw */
 	for (i = 0; i < 6; i++) {
@@ -158,9 +159,9 @@ static void normal_family(const psurf *ps, const ps_piece *pc, const pl_fpoint *
 		           z * PL_Q16_ONE;
 	}
 	sh = (int)bitlen_v(&nf[0][0], 18) - 28;
-	for (i = 0; i < 6; i++)
-		for (k = 0; k < 3; k++)
-			if (sh > 0)
+	if (sh > 0)
+		for (i = 0; i < 6; i++)
+			for (k = 0; k < 3; k++)
 				nf[i][k] = pl_fsar(nf[i][k], (unsigned)sh);
 }
 
@@ -575,7 +576,7 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 			}
 			zz = pl_fsar(az[0], FBZ);
 			ps_frag_next(ps, pc, x0 + step * i,
-			             (pl_depth)(zz < 0 ? 0 : zz > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : zz), n);
+			             (pl_depth)(zz < 0 ? 0 : zz > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : zz), n, 0, 0);
 		}
 		return;
 	}

@@ -248,9 +248,10 @@ void ps_frag_rgb(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_
 /* Flushes the fragment chunk. */
 void ps_flush(psurf *ps);
 /* ps_frag for the next pixel of a run already in the chunk (same piece, no
-** colour, no (s, t), the pixel after the last one in the chunk's direction):
-** appended in place; anything else goes through ps_frag. */
-static inline void ps_frag_next(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3])
+** colour, no (s, t) kept, the pixel after the last one in the chunk's
+** direction): appended in place; anything else goes through ps_frag. */
+static inline void ps_frag_next(psurf *ps, const ps_piece *pc, int32_t x, pl_depth z, const pl_q30 n[3],
+                                pl_q30 u, pl_q30 v)
 {
 	int32_t i = ps->cn;
 	if (i > 1 && i < PS_CHUNK && ps->cpc == pc && !ps->crgb_on && !ps->need_st &&
@@ -262,7 +263,7 @@ static inline void ps_frag_next(psurf *ps, const ps_piece *pc, int32_t x, pl_dep
 		ps->cnrm[3 * i + 2] = n[2];
 		return;
 	}
-	ps_frag(ps, pc, x, z, n, 0, 0);
+	ps_frag(ps, pc, x, z, n, u, v);
 }
 
 /* ---- psurf_prep.c: the preprocessor ---- */

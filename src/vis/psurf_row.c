@@ -1084,7 +1084,7 @@ void ps_pixels(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		hv[0] = p.v;
 		nh++;
 		ps_normal(ps, pc, &p.f, n);
-		ps_frag(ps, pc, x, ps_depth(ps, pc, &p.f), n, p.u, p.v);
+		ps_frag_next(ps, pc, x, ps_depth(ps, pc, &p.f), n, p.u, p.v);
 		if (x == xe)
 			break;
 	}
