@@ -229,6 +229,58 @@ static inline int64_t pow2(unsigned s)
 	return (int64_t)1 << s;
 }
 
+/* Several quotients by one divisor: trunc(n / d) for |n| < 2^62. Where 64-bit
+** division is a library call (32-bit cores: __aeabi_ldivmod, about a hundred
+** instructions), the divisor's reciprocal is found once and each quotient is
+** its high product with n, corrected to the exact quotient, so every target
+** gets the same bits; 64-bit hosts divide. W_RECIP_DIV (1 or 0) overrides. */
+#ifndef W_RECIP_DIV
+#if defined(UINTPTR_MAX) && UINTPTR_MAX > 0xFFFFFFFFu
+#define W_RECIP_DIV 0
+#else
+#define W_RECIP_DIV 1
+#endif
+#endif
+
+typedef struct rdiv { int64_t d; uint64_t m, inv; } rdiv;
+
+static inline void rdiv_init(rdiv *r, int64_t d)        /* d != 0 */
+{
+	r->d = d;
+	r->m = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
+	r->inv = W_RECIP_DIV ? UINT64_MAX / r->m : 0;
+}
+
+static inline int64_t rdiv_q(const rdiv *r, int64_t n)
+{
+#if W_RECIP_DIV
+	/* q0 = floor(|n| inv / 2^64) is floor(|n| / m) or one less (|n| < 2^62),
+	** from 32 x 32 -> 64-bit products */
+	uint64_t a = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
+	uint64_t al = (uint32_t)a, ah = a >> 32, bl = (uint32_t)r->inv, bh = r->inv >> 32;
+	uint64_t lh = al * bh, hl = ah * bl;
+	uint64_t mid = ((al * bl) >> 32) + (uint32_t)lh + (uint32_t)hl;
+	uint64_t q = ah * bh + (lh >> 32) + (hl >> 32) + (mid >> 32);
+	uint64_t rem = a - q * r->m;
+	while (rem >= r->m) {
+		rem -= r->m;
+		q++;
+	}
+	return (n < 0) != (r->d < 0) ? -(int64_t)q : (int64_t)q;
+#else
+	return n / r->d;
+#endif
+}
+
+/* scaled_div() by a prepared divisor: the same values. */
+static inline int64_t scaled_rdiv(int64_t a, const rdiv *d, unsigned k, int64_t lim)
+{
+	int64_t q = rdiv_q(d, a), r = a - q * d->d;
+	if (q > (lim >> k) || q < -(lim >> k))
+		return q > 0 ? lim : -lim;
+	return clamp64(q * pow2(k) + rdiv_q(d, r * pow2(k)), -lim, lim);
+}
+
 static inline int64_t floor_div(int64_t a, int64_t d)
 {
 	int64_t q = a / d;
@@ -488,8 +540,10 @@ static int add_edge_h(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32
 		int64_t dn = (2 * (int64_t)r0 + 1) * (PL_Q16_ONE / 2) - (int64_t)w->naa * t->y;
 		if (w->naa == 1) {
 			/* the same quotients without the sub-row split (q = dn, r = 0) */
-			e->x = sat32((int64_t)t->x + dn * dxt / dy);
-			e->dx = sat32(dxt * PL_Q16_ONE / dy);
+			rdiv rd;
+			rdiv_init(&rd, dy);
+			e->x = sat32((int64_t)t->x + rdiv_q(&rd, dn * dxt));
+			e->dx = sat32(rdiv_q(&rd, dxt * PL_Q16_ONE));
 		} else {
 			int64_t q = dn / w->naa, r = dn % w->naa;
 			e->x = sat32((int64_t)t->x + (q * dxt + r * dxt / w->naa) / dy);
@@ -644,8 +698,10 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	uint32_t m;
 	unsigned s;
 	int k;
+	rdiv rd;
 	if (det == 0)
 		return 1;
+	rdiv_init(&rd, det);
 	/* v0 is in the guard band: its pixel fits 16 bits */
 	xr = (int32_t)sar64(v0->x, 16);
 	yr = (int32_t)sar64(v0->y, 16);
@@ -658,8 +714,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
 		uint64_t mz;
-		g0 = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
-		g1 = scaled_div(ex1 * dz2 - ex2 * dz1, det, 12, (int64_t)1 << 40);
+		g0 = scaled_rdiv(dz1 * ey2 - dz2 * ey1, &rd, 12, (int64_t)1 << 40);
+		g1 = scaled_rdiv(ex1 * dz2 - ex2 * dz1, &rd, 12, (int64_t)1 << 40);
 		/* the shift that brings both into int32 (s <= 9) */
 		mz = (uint64_t)(g0 < 0 ? -g0 : g0) | (uint64_t)(g1 < 0 ? -g1 : g1);
 		s = mz <= (uint64_t)INT32_MAX ? 0u : 33u - (unsigned)__builtin_clzll(mz);
@@ -674,8 +730,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	for (k = 0; k < na; k++) {
 		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits */
 		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		int32_t a = (int32_t)clamp64((d1 * ey2 - d2 * ey1) * 16 / det, -INT32_MAX, INT32_MAX);
-		int32_t b = (int32_t)clamp64((ex1 * d2 - ex2 * d1) * 16 / det, -INT32_MAX, INT32_MAX);
+		int32_t a = (int32_t)clamp64(rdiv_q(&rd, (d1 * ey2 - d2 * ey1) * 16), -INT32_MAX, INT32_MAX);
+		int32_t b = (int32_t)clamp64(rdiv_q(&rd, (ex1 * d2 - ex2 * d1) * 16), -INT32_MAX, INT32_MAX);
 		ga[2 * k] = a;
 		ga[2 * k + 1] = b;
 		m |= (uint32_t)(a < 0 ? -a : a) | (uint32_t)(b < 0 ? -b : b);
