@@ -157,9 +157,12 @@ typedef struct wk {
 	uint32_t *obj_first;        /* first primitive of each object, nobj + 1 */
 	pl_nvec3 **cn;              /* per object: corner normals, or NULL */
 	/* arrays in the pool */
-	uint32_t ael_h, pend_h, pres_h, new_h;
-	uint16_t *ael, *pend, *pres, *fresh;
-	uint32_t nael, cael, npend, cpend, npres, cpres, nnew, cnew;
+	uint32_t ael_h, pres_h, new_h, eo_h;
+	uint16_t *ael, *pres, *fresh;   /* AEL, present faces, entering edges */
+	uint16_t *eo;               /* faces left before they entered (see face_on) */
+	uint32_t nael, cael, npres, cpres, nnew, cnew, neo, ceo;
+	uint16_t *bucket;           /* per sub-row: the pending edges that enter there */
+	int fast_rgb;               /* emission from the colour planes: 1 Gouraud, 2 flat */
 	int kind;                   /* attribute kind of every face, or -1 (mixed) */
 	int transp;                 /* some material transmits light */
 	uint32_t ord_h, cord;       /* the present faces in depth order (transparency) */
@@ -435,51 +438,61 @@ static void free_edge(wk *w, uint32_t eh)
 	pl_pool_free(&w->pool, eh, sizeof(wedge));
 }
 
-/* Pending edges: a binary min-heap on the first row (aux). */
-static int pend_push(wk *w, uint32_t eh)
-{
-	uint32_t i;
-	int err = grow(w, &w->pend_h, &w->pend, &w->cpend, w->npend + 1);
-	if (err)
-		return err;
-	i = w->npend++;
-	while (i > 0) {
-		uint32_t p = (i - 1) / 2;
-		if (EDGE(w, w->pend[p])->aux <= EDGE(w, eh)->aux)
-			break;
-		w->pend[i] = w->pend[p];
-		i = p;
-	}
-	w->pend[i] = (uint16_t)eh;
-	return 0;
-}
-
-static uint32_t pend_pop(wk *w)
-{
-	uint32_t top = w->pend[0], i = 0, last;
-	uint16_t key;
-	last = w->pend[--w->npend];
-	key = EDGE(w, last)->aux;
-	for (;;) {
-		uint32_t c = 2 * i + 1;
-		if (c >= w->npend)
-			break;
-		if (c + 1 < w->npend && EDGE(w, w->pend[c + 1])->aux < EDGE(w, w->pend[c])->aux)
-			c++;
-		if (EDGE(w, w->pend[c])->aux >= key)
-			break;
-		w->pend[i] = w->pend[c];
-		i = c;
-	}
-	if (w->npend)
-		w->pend[i] = (uint16_t)last;
-	return top;
-}
-
 /* x of edge e at row r (its first row r0, x there x0). */
 static inline int32_t edge_x_at(int32_t x0, int32_t dx, int32_t r0, int32_t r)
 {
 	return sat32((int64_t)x0 + (int64_t)(r - r0) * dx);
+}
+
+/* The first sub-row of this pass at or after sub-row r (fields skip rows). */
+static inline int32_t pass_row(const wk *w, int32_t r)
+{
+	int32_t y = r / w->naa;
+	if (w->ys.step == 1 || ((y - w->ys.first) & 1) == 0)
+		return r;
+	return (y + 1) * w->naa;
+}
+
+/* Pending edges wait in the bucket of the sub-row where this pass reaches them
+** (a list through aux), x already stepped there: entering costs nothing per
+** row. An edge the pass never reaches stays carved until the pool's reset (a
+** neighbouring cell may still add its face to it meanwhile). */
+static int pend_push(wk *w, uint32_t eh)
+{
+	wedge *e = EDGE(w, eh);
+	int32_t r = pass_row(w, e->aux);
+	if (r >= w->vrows)
+		return 0;
+	e->x = edge_x_at(e->x, e->dx, e->aux, r);
+	e->aux = w->bucket[r];
+	w->bucket[r] = (uint16_t)eh;
+	return 0;
+}
+
+/* An array of `el`-byte entries in the pool, grown by doubling from `first` to
+** hold `need`: the (moved) array, or NULL when the pool is exhausted. */
+static void *grow_any(wk *w, uint32_t *h, void *old, uint32_t *cap, uint32_t need, size_t el,
+                      uint32_t first)
+{
+	uint32_t nc, nh;
+	for (nc = *cap ? 2 * *cap : first; nc < need; nc *= 2)
+		;
+	if (!(nh = pl_pool_alloc(&w->pool, (size_t)nc * el)))
+		return NULL;
+	if (*h) {
+		memcpy(pl_pool_ptr(&w->pool, nh), old, (size_t)*cap * el);
+		pl_pool_free(&w->pool, *h, (size_t)*cap * el);
+	}
+	*h = nh;
+	*cap = nc;
+	return pl_pool_ptr(&w->pool, nh);
+}
+
+/* The pixel where edge x (Q16) starts to count, clamped to [0, width]. */
+static inline uint32_t edge_px(const wk *w, int32_t x)
+{
+	int32_t p = pl_px_ceil(x);
+	return (uint32_t)(p < 0 ? 0 : p > w->fr->width ? w->fr->width : p);
 }
 
 /* Puts an edge whose first row has come into the AEL at the current row, or drops
@@ -493,12 +506,30 @@ static int edge_activate(wk *w, uint32_t eh)
 		return 0;
 	}
 	e->x = edge_x_at(e->x, e->dx, e->aux, w->row);
-	e->aux = 0;
-	/* new edges are sorted among themselves, then merged into the AEL */
+	/* new edges are sorted among themselves by pixel (kept in aux until the
+	** walk), then merged into the AEL */
+	e->aux = (uint16_t)edge_px(w, e->x);
 	if ((err = grow(w, &w->new_h, &w->fresh, &w->cnew, w->nnew + 1)))
 		return err;
 	w->fresh[w->nnew++] = (uint16_t)eh;
 	w->changed++;
+	return 0;
+}
+
+/* The edges of this sub-row's bucket enter (or go, when already past). */
+static int ael_enter(wk *w)
+{
+	uint32_t eh = w->bucket[w->row];
+	int err;
+	w->bucket[w->row] = 0;
+	while (eh) {
+		wedge *e = EDGE(w, eh);
+		uint32_t nx = e->aux;
+		e->aux = (uint16_t)w->row;   /* x is this row's already */
+		if ((err = edge_activate(w, eh)))
+			return err;
+		eh = nx;
+	}
 	return 0;
 }
 
@@ -2028,8 +2059,32 @@ static void emit_mode(wk *w, uint32_t fh, int32_t x0, int32_t x1, unsigned pmode
 	emit_cov(w, fh, x0, x1, pmode, 0);
 }
 
+/* An opaque piece: with one colour kind for every face (the usual frame) the
+** colour at x0 and its step come straight from the face's planes, as emit_cov()
+** computes them, and go to the pipeline without a span record. */
 static void emit(wk *w, uint32_t fh, int32_t x0, int32_t x1)
 {
+	pl_frame *fr = w->fr;
+	if (w->fast_rgb && pl_line_rgb_ok(fr)) {
+		const wface *f = FACE(w, fh);
+		int32_t rgb[3], drgb[3];
+		int k;
+		if (w->fast_rgb == 2) {
+			for (k = 0; k < 3; k++) {
+				rgb[k] = f->av[k] * 65536;
+				drgb[k] = 0;
+			}
+		} else {
+			int64_t sa = pow2(ASH(f)), xo = x0 - f->xr, dv = w->row - f->yr * w->naa;
+			for (k = 0; k < 3; k++) {
+				rgb[k] = sat32((int64_t)f->av[k] * 65536 +
+				               ((int64_t)f->aa[k] * xo + (int64_t)f->ab[k] * dv) * sa);
+				drgb[k] = (int32_t)(f->aa[k] * sa);   /* |aa| < 2^7, ASH <= 23 */
+			}
+		}
+		pl_line_rgb(fr, x0, x1, rgb, drgb);
+		return;
+	}
 	emit_mode(w, fh, x0, x1, PL_PUT_DIRECT);
 }
 
@@ -2209,8 +2264,6 @@ static uint32_t solve_span(wk *w, pend_emit *pe, int32_t x0, int32_t x1, uint32_
 	uint32_t np = w->npres, i, win = 0, first = 0;
 	int whole = 1;
 	*kept = 0;
-	if (w->st)
-		w->st->fragments += np * (uint32_t)(x1 - x0);
 	if (np == 1) {
 		put_piece(w, pe, w->pres[0], x0, x1);
 		return w->pres[0];
@@ -2273,23 +2326,25 @@ static int all_opaque(const wk *w)
 	return 1;
 }
 
-static int present_add(wk *w, uint32_t fh)
+static inline int present_add(wk *w, uint32_t fh)
 {
-	int err = grow(w, &w->pres_h, &w->pres, &w->cpres, w->npres + 1);
-	if (err)
+	int err;
+	if (w->npres >= w->cpres && (err = grow(w, &w->pres_h, &w->pres, &w->cpres, w->npres + 1)))
 		return err;
 	w->pres[w->npres++] = (uint16_t)fh;
 	return 0;
 }
 
-static void present_remove(wk *w, uint32_t fh)
+/* Removes one copy of fh from the present faces; 0 when it was not there. */
+static inline int present_remove(wk *w, uint32_t fh)
 {
 	uint32_t i;
-	for (i = 0; i < w->npres; i++)
+	for (i = w->npres; i-- > 0;)
 		if (w->pres[i] == fh) {
 			w->pres[i] = w->pres[--w->npres];
-			return;
+			return 1;
 		}
+	return 0;
 }
 
 /* ---- antialiasing: sub-rows with exact horizontal coverage -------------- */
@@ -2563,163 +2618,279 @@ static int walk_row_aa(wk *w)
 	return 0;
 }
 
-/* Steps the AEL to the current row: retires edges past their last row, moves
-** the others, brings in pending edges, and sorts by x (insertion sort). */
-static int ael_advance(wk *w, int32_t dy)
-{
-	uint32_t i, k = 0;
-	int err;
-	w->changed = 0;
-	for (i = 0; i < w->nael; i++) {
-		uint32_t eh = w->ael[i];
-		wedge *e = EDGE(w, eh);
-		if ((int32_t)e->last < w->row) {
-			free_edge(w, eh);
-			w->changed++;
-			continue;
-		}
-		e->x = sat32((int64_t)e->x + (int64_t)dy * e->dx);
-		w->ael[k++] = (uint16_t)eh;
-	}
-	w->nael = k;
-	while (w->npend && (int32_t)EDGE(w, w->pend[0])->aux <= w->row)
-		if ((err = edge_activate(w, pend_pop(w))))
-			return err;
-	return 0;
-}
+/* ---- the active edge list ----------------------------------------------
+** The AEL is sorted by x at the current sub-row. One pass per row walks it
+** (merging in the edges that enter, sorted among themselves), resolves the
+** spans, and writes the next row's AEL into the second array: an edge past its
+** last row by then is retired, the others step x by dx and are put in order by
+** insertion (coherence: one compare each when the order holds). */
 
-/* Insertion sort by x; returns the number of edges that moved. */
-static uint32_t isort(const wk *w, uint16_t *a, uint32_t n)
+/* Shell sort (Ciura's gaps) of the entering edges by pixel (in aux, see
+** edge_activate); aux is the span face's slot again afterwards. */
+static void fresh_sort(const wk *w, uint16_t *a, uint32_t n)
 {
-	uint32_t i, moved = 0;
-	for (i = 1; i < n; i++) {
-		uint16_t eh = a[i];
-		int32_t x = EDGE(w, eh)->x;
-		uint32_t j = i;
-		while (j > 0 && EDGE(w, a[j - 1])->x > x) {
-			a[j] = a[j - 1];
-			j--;
-		}
-		if (j != i) {
-			a[j] = eh;
-			moved++;
-		}
-	}
-	return moved;
-}
-
-/* Shell sort by x (Ciura's gaps) for the edges entering a row, which arrive in
-** cell order, not x order. */
-static void ssort(const wk *w, uint16_t *a, uint32_t n)
-{
-	static const uint16_t gaps[] = { 701, 301, 132, 57, 23, 10, 4, 1 };
+	static const uint8_t gaps[] = { 57, 23, 10, 4, 1 };
 	unsigned g;
-	for (g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
-		uint32_t h = gaps[g], i;
+	uint32_t i;
+	for (g = 0; g < sizeof gaps; g++) {
+		uint32_t h = gaps[g];
 		for (i = h; i < n; i++) {
-			uint16_t eh = a[i];
-			int32_t x = EDGE(w, eh)->x;
-			uint32_t j = i;
-			while (j >= h && EDGE(w, a[j - h])->x > x) {
+			uint16_t v = a[i];
+			uint32_t j = i, key = EDGE(w, v)->aux;
+			while (j >= h && EDGE(w, a[j - h])->aux > key) {
 				a[j] = a[j - h];
 				j -= h;
 			}
-			a[j] = eh;
+			a[j] = v;
 		}
 	}
 }
 
-/* The AEL sorted again after the x update (coherence: nearly sorted), then the
-** edges that entered this row merged in. */
-static int ael_sort(wk *w)
+/* The entering edges merged into the AEL in x order (for the antialiased walk,
+** which needs exact x order, not only pixel order). */
+static int ael_merge(wk *w)
 {
 	uint32_t i, j, k;
 	int err;
-	w->changed += isort(w, w->ael, w->nael);
 	if (!w->nnew)
 		return 0;
-	ssort(w, w->fresh, w->nnew);
+	fresh_sort(w, w->fresh, w->nnew);
 	if ((err = grow(w, &w->ael_h, &w->ael, &w->cael, w->nael + w->nnew)))
 		return err;
 	i = w->nael;
 	j = w->nnew;
 	k = w->nael + w->nnew;
 	while (j > 0) {
-		if (i > 0 && EDGE(w, w->ael[i - 1])->x > EDGE(w, w->fresh[j - 1])->x)
+		if (i > 0 && edge_px(w, EDGE(w, w->ael[i - 1])->x) > EDGE(w, w->fresh[j - 1])->aux)
 			w->ael[--k] = w->ael[--i];
 		else
 			w->ael[--k] = w->fresh[--j];
 	}
+	for (i = 0; i < w->nael + w->nnew; i++)
+		EDGE(w, w->ael[i])->aux = 0;
 	w->nael += w->nnew;
 	w->nnew = 0;
+	/* in pixel order now: by x within a pixel too */
+	for (i = 1; i < w->nael; i++) {
+		uint16_t eh = w->ael[i];
+		int32_t x = EDGE(w, eh)->x;
+		for (j = i; j > 0 && EDGE(w, w->ael[j - 1])->x > x; j--)
+			w->ael[j] = w->ael[j - 1];
+		w->ael[j] = eh;
+	}
 	return 0;
 }
 
-/* Walks the AEL: faces on and off at each crossing, spans solved between. */
-static int walk_row(wk *w, int coherent)
+/* The next row's AEL is written over this row's as the walk consumes it (never
+** ahead of what it has read): edge eh (x at the current row, already used) goes
+** on to sub-row `next` into out[*k] in x order, or, past its last row, onto the
+** list of retired edges (linked through x, freed once the row is done with their
+** faces). */
+typedef struct wnext {
+	uint16_t *out;
+	uint32_t k, dead, moved, dead_h;
+	int32_t lastx, next;
+} wnext;
+
+static inline void ael_keep(const wk *w, wnext *nx, uint32_t eh, wedge *e)
 {
-	int32_t W = w->fr->width, prev = INT32_MIN;
-	uint32_t i, prev_edge = 0;
+	int32_t x;
+	uint32_t q;
+	if ((int32_t)e->last < nx->next) {
+		e->x = (int32_t)nx->dead_h;
+		nx->dead_h = eh;
+		nx->dead++;
+		return;
+	}
+	x = sat32((int64_t)e->x + (int64_t)(nx->next - w->row) * e->dx);
+	e->x = x;
+	q = nx->k++;
+	if (x >= nx->lastx) {
+		nx->out[q] = (uint16_t)eh;
+		nx->lastx = x;
+		return;
+	}
+	nx->moved++;
+	while (q > 0 && EDGE(w, nx->out[q - 1])->x > x) {
+		nx->out[q] = nx->out[q - 1];
+		q--;
+	}
+	nx->out[q] = (uint16_t)eh;
+}
+
+static void ael_done(wk *w, const wnext *nx)
+{
+	uint32_t h = nx->dead_h;
+	while (h) {
+		uint32_t t = (uint32_t)EDGE(w, h)->x;
+		free_edge(w, h);
+		h = t;
+	}
+	w->nael = nx->k;
+	w->changed = nx->dead + nx->moved;   /* for the next row's coherence */
+}
+
+static void ael_next_init(wnext *nx, uint16_t *out, int32_t next)
+{
+	nx->out = out;
+	nx->k = nx->dead = nx->moved = nx->dead_h = 0;
+	nx->lastx = INT32_MIN;
+	nx->next = next;
+}
+
+/* After the antialiased walk: the AEL stepped to sub-row `next`. */
+static int ael_step(wk *w, int32_t next)
+{
+	wnext nx;
+	uint32_t i;
+	ael_next_init(&nx, w->ael, next);
+	for (i = 0; i < w->nael; i++)
+		ael_keep(w, &nx, w->ael[i], EDGE(w, w->ael[i]));
+	ael_done(w, &nx);
+	return 0;
+}
+
+/* Face fh on at this crossing. Without antialiasing the walk keeps no counts
+** in the faces: the present faces are a multiset (a face toggled on twice is
+** there twice), and a face toggled off before it was on (its edges' x rounded
+** past each other near a vertex) waits in `eo` to cancel its own toggle on, so
+** the set is always that of the counts (present while on - off >= 1). */
+static inline int face_on(wk *w, uint32_t fh)
+{
+	uint32_t i;
+	for (i = w->neo; i-- > 0;)
+		if (w->eo[i] == fh) {
+			w->eo[i] = w->eo[--w->neo];
+			return 0;
+		}
+	return present_add(w, fh);
+}
+
+static inline int face_off(wk *w, uint32_t fh)
+{
+	if (present_remove(w, fh))
+		return 0;
+	if (w->neo >= w->ceo) {
+		uint16_t *a = grow_any(w, &w->eo_h, w->eo, &w->ceo, w->neo + 1, sizeof *a, 8);
+		if (!a)
+			return PL_ERR_NOMEM;
+		w->eo = a;
+	}
+	w->eo[w->neo++] = (uint16_t)fh;
+	return 0;
+}
+
+/* Walks the AEL (and the entering edges, merged in by pixel) of the current
+** sub-row: faces on and off at each crossing, spans resolved between; then every
+** edge steps on to the sub-row `next` (see above). Edges need only be in pixel
+** order here: the spans between crossings at one pixel are empty. */
+static int walk_row(wk *w, int coherent, int32_t next)
+{
+	uint32_t i = 0, j = 0, n = w->nael, nf = w->nnew;
+	uint32_t prev = 0, fp = UINT32_MAX;
+	const uint16_t *in, *fr = w->fresh;
+	wnext nx;
+	wedge *pe_ = NULL;
 	pend_emit pe = { 0, 0, 0 };
-	int err, all_kept = coherent;
+	int err, all_kept = coherent, general = PL_WITH_TRANSPARENCY && w->transp;
+	if ((err = grow(w, &w->ael_h, &w->ael, &w->cael, n + nf)))
+		return err;
+	/* this row's AEL moves up by the entering edges: the next one is written
+	** from the bottom, at most as far as the walk has read */
+	if (nf) {
+		memmove(w->ael + nf, w->ael, (size_t)n * sizeof *w->ael);
+		fresh_sort(w, w->fresh, nf);
+		fp = EDGE(w, fr[0])->aux;
+	}
+	in = w->ael + nf;
+	ael_next_init(&nx, w->ael, next);
 	w->npres = 0;
-	for (i = 0; i < w->nael; i++) {
-		uint32_t eh = w->ael[i];
-		wedge *e = EDGE(w, eh);
-		int32_t p = pl_px_ceil(e->x);
-		int s;
-		if (p < 0)
-			p = 0;
-		if (p > W)
-			p = W;
-		if (prev_edge) {
-			wedge *pe_ = EDGE(w, prev_edge);
-			if (p > prev && w->npres > 0) {
-				int kept;
-				uint32_t cand = coherent ? pe_->aux : 0;
-				uint32_t win;
-				if (PL_WITH_TRANSPARENCY && w->transp && !all_opaque(w)) {
-					if ((err = solve_span_transp(w, &pe, prev, p)))
-						return err;
-					win = 0;
-					kept = 0;
-				} else {
-					win = solve_span(w, &pe, prev, p, cand, &kept);
+	w->neo = 0;
+	while (i < n || j < nf) {
+		uint32_t eh, s, p, np;
+		wedge *e;
+		/* the next edge in pixel order: the AEL's first on ties */
+		if (i < n) {
+			eh = in[i];
+			e = EDGE(w, eh);
+			p = edge_px(w, e->x);
+			if (fp < p) {
+				p = fp;
+				eh = fr[j];
+				e = EDGE(w, eh);
+				e->aux = 0;
+				fp = ++j < nf ? EDGE(w, fr[j])->aux : UINT32_MAX;
+			} else {
+				i++;
+			}
+		} else {
+			p = fp;
+			eh = fr[j];
+			e = EDGE(w, eh);
+			e->aux = 0;
+			fp = ++j < nf ? EDGE(w, fr[j])->aux : UINT32_MAX;
+		}
+		if (p > prev && pe_) {
+			/* the span [prev, p) right of the last crossing */
+			uint32_t win = 0;
+			int kept = 0;
+			np = w->npres;
+			if (np && general && !all_opaque(w)) {
+				if ((err = solve_span_transp(w, &pe, (int32_t)prev, (int32_t)p)))
+					return err;
+			} else if (np) {
+				if (w->st)
+					w->st->fragments += np * (p - prev);
+				if (np == 1) {
+					win = w->pres[0];
+				} else if (np == 2) {
+					/* the usual pair (a surface and the one behind it): nearer at
+					** both ends is nearer throughout */
+					const wface *a = FACE(w, w->pres[0]), *b = FACE(w, w->pres[1]);
+					int64_t as = (int64_t)a->za * pow2(ZSH(a)), bs = (int64_t)b->za * pow2(ZSH(b));
+					int64_t a0 = depth_at(w, a, (int32_t)prev), b0 = depth_at(w, b, (int32_t)prev);
+					int64_t a1 = a0 + as * (p - 1 - prev), b1 = b0 + bs * (p - 1 - prev);
+					win = a0 < b0 && a1 < b1 ? w->pres[0] : b0 < a0 && b1 < a1 ? w->pres[1] : 0;
+					kept = win && coherent && win == pe_->aux;
 				}
-				if (w->npres > 1 && !kept)
+				if (win) {
+					/* pieces of one face that touch go out as one */
+					if (pe.fh == win && pe.x1 == (int32_t)prev) {
+						pe.x1 = (int32_t)p;
+					} else {
+						if (pe.fh)
+							emit(w, pe.fh, pe.x0, pe.x1);
+						pe.fh = win;
+						pe.x0 = (int32_t)prev;
+						pe.x1 = (int32_t)p;
+					}
+				} else {
+					/* ties, crossings, more faces: the general solver */
+					win = solve_span(w, &pe, (int32_t)prev, (int32_t)p, coherent ? pe_->aux : 0,
+					                 &kept);
+				}
+				if (np > 1 && !kept)
 					all_kept = 0;
-				pe_->aux = (uint16_t)win;
-			} else if (p > prev) {
-				pe_->aux = 0;
 			}
+			pe_->aux = (uint16_t)win;
 		}
-		for (s = 0; s < 2; s++) {
-			uint32_t sl = e->f[s];
-			wface *f;
-			if (!sl)
-				continue;
-			f = FACE(w, FACE_H(sl));
-			if (sl & FACE_OUT) {
-				if (fcnt_add(f, -1) == 0)
-					present_remove(w, FACE_H(sl));
-			} else if (fcnt_add(f, 1) == 1 && (err = present_add(w, FACE_H(sl)))) {
-				return err;
-			}
-		}
-		/* a face left before it entered (rounding at a vertex) gets cnt -1; it
-		** comes back to 0 at its other edge and is never present */
 		if (p > prev)
 			prev = p;
-		prev_edge = eh;
+		for (s = 0; s < 2; s++) {
+			uint32_t sl = e->f[s];
+			if (sl && (err = sl & FACE_OUT ? face_off(w, FACE_H(sl)) : face_on(w, FACE_H(sl))))
+				return err;
+		}
+		ael_keep(w, &nx, eh, e);
+		pe_ = e;
 	}
-	/* faces still counted (an edge pair clipped by rounding): reset */
-	for (i = 0; i < w->npres; i++)
-		fcnt_add(FACE(w, w->pres[i]), -fcnt(FACE(w, w->pres[i])));
 	w->npres = 0;
 	if (pe.fh)
 		emit(w, pe.fh, pe.x0, pe.x1);
 	if (coherent && all_kept && w->st)
 		w->st->coherent_lines++;
+	w->nnew = 0;
+	ael_done(w, &nx);
 	return 0;
 }
 
@@ -3158,6 +3329,8 @@ static int setup(wk *w, pl_frame *fr)
 		if (meshes != patches) {
 			w->mode = (int)(meshes ? fr->shade_mesh : fr->shade_patch);
 			w->kind = attr_kind((pl_shading)w->mode, patches);
+			/* colour planes (Gouraud) or a constant colour (flat) in every face */
+			w->fast_rgb = w->mode == PL_SHADE_FLAT ? 2 : w->kind == AT_RGB ? 1 : 0;
 		}
 	}
 	if (w->naa > 1 && w->transp) {
@@ -3189,9 +3362,11 @@ static int run_pass(wk *w, int pass)
 	pl_pool_reset(&w->pool);
 	w->ord_h = w->cord = 0;
 	w->ord = NULL;
-	w->ael_h = w->pend_h = w->pres_h = w->new_h = 0;
-	w->ael = w->pend = w->pres = w->fresh = NULL;
-	w->nael = w->cael = w->npend = w->cpend = w->npres = w->cpres = w->nnew = w->cnew = 0;
+	w->ael_h = w->pres_h = w->new_h = w->eo_h = 0;
+	w->ael = w->pres = w->fresh = w->eo = NULL;
+	w->nael = w->cael = w->npres = w->cpres = w->nnew = w->cnew = w->neo = w->ceo = 0;
+	w->changed = 0;
+	memset(w->bucket, 0, (size_t)w->vrows * sizeof *w->bucket);
 	w->patches = 0;
 	w->last_row = -1;
 	for (y = w->ys.first; y < H; y += w->ys.step) {
@@ -3201,8 +3376,11 @@ static int run_pass(wk *w, int pass)
 		pl_line_begin(fr, y);
 		for (sub = 0; sub < w->naa; sub++) {
 			int coherent;
+			int32_t next;
 			w->row = y * w->naa + sub;
-			if ((err = ael_advance(w, w->last_row < 0 ? 0 : w->row - w->last_row)))
+			/* the next sub-row of this pass (past the image after its last) */
+			next = sub + 1 < w->naa ? w->row + 1 : (y + w->ys.step) * w->naa;
+			if ((err = ael_enter(w)))
 				return err;
 			if (sub == 0) {
 				pl_yscan_entering(&w->ys, y, &a, &b);
@@ -3216,13 +3394,12 @@ static int run_pass(wk *w, int pass)
 				if ((err = patches_row(w)))
 					return err;
 			}
-			if ((err = ael_sort(w)))
-				return err;
 			if (PL_WITH_AA && w->naa > 1) {
-				err = walk_row_aa(w);
+				if (!(err = ael_merge(w)) && !(err = walk_row_aa(w)))
+					err = ael_step(w, next);
 			} else {
-				coherent = w->last_row >= 0 && w->changed == 0 && w->nael > 0;
-				err = walk_row(w, coherent);
+				coherent = w->last_row >= 0 && w->changed == 0 && w->nael + w->nnew > 0;
+				err = walk_row(w, coherent, next);
 			}
 			if (err)
 				return err;
@@ -3240,6 +3417,11 @@ static int watkins_render(pl_frame *fr)
 	int p, err;
 	if ((err = setup(&w, fr)))
 		return err;
+	/* the pending edges' buckets go below the pool */
+	pl_pool_reset(&w.pool);
+	if (!(w.bucket = pl_arena_array(fr->arena, (size_t)w.vrows, sizeof *w.bucket)))
+		return PL_ERR_NOMEM;
+	pl_pool_init(&w.pool, fr->arena);
 	for (p = 0; p < w.ys.npasses; p++)
 		if ((err = run_pass(&w, p)))
 			return err;
@@ -3282,8 +3464,10 @@ static size_t watkins_arena_bytes(const pl_frame *fr)
 	     pl_yscan_bytes(fr, total);
 	pool += faces * ((sizeof(wface) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT) +
 	        edges * ((sizeof(wedge) + PL_POOL_UNIT - 1) / PL_POOL_UNIT * PL_POOL_UNIT);
-	/* the AEL, pending heap and present set, grown by doubling */
-	pool += 3 * (4 * (edges + faces) * sizeof(uint16_t) + 64 * sizeof(uint16_t));
+	/* the AEL, the entering edges, the present set and the faces off early,
+	** grown by doubling, and the pending edges' buckets */
+	pool += 4 * (4 * (edges + faces) * sizeof(uint16_t) + 64 * sizeof(uint16_t));
+	b += (size_t)fr->height * fr->opts->aa * sizeof(uint16_t) + PL_ARENA_ALIGN;
 	return b + pool + PL_POOL_UNIT;
 }
 
