@@ -254,21 +254,31 @@ static inline void rdiv_init(rdiv *r, int64_t d)        /* d != 0 */
 	r->inv = W_RECIP_DIV ? UINT64_MAX / r->m : 0;
 }
 
-static inline int64_t rdiv_q(const rdiv *r, int64_t n)
-{
 #if W_RECIP_DIV
-	/* q0 = floor(|n| inv / 2^64) is floor(|n| / m) or one less (|n| < 2^62),
-	** from 32 x 32 -> 64-bit products */
-	uint64_t a = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
-	uint64_t al = (uint32_t)a, ah = a >> 32, bl = (uint32_t)r->inv, bh = r->inv >> 32;
+/* floor(a / m) and the remainder, with inv = floor((2^64 - 1) / m): the
+** estimate floor(a inv / 2^64), from 32 x 32 -> 64-bit products, is at most
+** 2 a / 2^64 + 1 below it (one step for a < 2^63). */
+static inline uint64_t udiv_inv(uint64_t a, uint64_t m, uint64_t inv, uint64_t *rem)
+{
+	uint64_t al = (uint32_t)a, ah = a >> 32, bl = (uint32_t)inv, bh = inv >> 32;
 	uint64_t lh = al * bh, hl = ah * bl;
 	uint64_t mid = ((al * bl) >> 32) + (uint32_t)lh + (uint32_t)hl;
 	uint64_t q = ah * bh + (lh >> 32) + (hl >> 32) + (mid >> 32);
-	uint64_t rem = a - q * r->m;
-	while (rem >= r->m) {
-		rem -= r->m;
+	uint64_t r = a - q * m;
+	while (r >= m) {
+		r -= m;
 		q++;
 	}
+	*rem = r;
+	return q;
+}
+#endif
+
+static inline int64_t rdiv_q(const rdiv *r, int64_t n)
+{
+#if W_RECIP_DIV
+	uint64_t a = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n, rem;
+	uint64_t q = udiv_inv(a, r->m, r->inv, &rem);
 	return (n < 0) != (r->d < 0) ? -(int64_t)q : (int64_t)q;
 #else
 	return n / r->d;
@@ -1326,6 +1336,45 @@ static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p)
 	return e;
 }
 
+/* pl_camera_project() for the grid's points, the same bits: on 32-bit cores
+** its three 64-bit divisions by w become one reciprocal (udiv_inv). */
+static int grid_project(const pl_camera *c, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d)
+{
+#if W_RECIP_DIV
+	const int64_t guard = (int64_t)PL_GUARD_PIXELS * PL_Q16_ONE;
+	int64_t w = -(int64_t)e.z, x, y;
+	int64_t nx = (int64_t)c->focal * e.x, ny = (int64_t)c->focal * e.y;
+	uint64_t uw, inv, q, r, ux, uy;
+	if (w <= c->znear || w >= c->zfar)
+		return pl_camera_project(c, e, ix, iy, d);   /* the edge cases, as there */
+	uw = (uint64_t)w;
+	inv = UINT64_MAX / uw;
+	/* pl_div64_round: halves away from zero */
+	ux = nx < 0 ? (uint64_t)0 - (uint64_t)nx : (uint64_t)nx;
+	q = udiv_inv(ux, uw, inv, &r);
+	q += r >= uw - r;
+	x = c->cx + (nx < 0 ? -(int64_t)q : (int64_t)q);
+	uy = ny < 0 ? (uint64_t)0 - (uint64_t)ny : (uint64_t)ny;
+	q = udiv_inv(uy, uw, inv, &r);
+	q += r >= uw - r;
+	y = c->cy - (ny < 0 ? -(int64_t)q : (int64_t)q);
+	if (x < -guard || x > guard || y < -guard || y > guard)
+		return pl_camera_project(c, e, ix, iy, d);
+	*ix = (pl_q16)x;
+	*iy = (pl_q16)y;
+	/* depth64(): depth_a - round(depth_b / w), half up */
+	q = udiv_inv((uint64_t)c->depth_b, uw, inv, &r);
+	q += r >= uw - r;
+	{
+		int64_t dd = c->depth_a - (int64_t)q;
+		*d = dd < 0 ? 0 : dd > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : (pl_depth)dd;
+	}
+	return 0;
+#else
+	return pl_camera_project(c, e, ix, iy, d);
+#endif
+}
+
 /* Image y of an eye-space point (Q16); 1 when it is not projectable. */
 static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 {
@@ -1470,7 +1519,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 		} else {
 			lvert *v = (lvert *)out + m;
 			int32_t at[3];
-			if (pl_camera_project(cam, e, &v->x, &v->y, &v->z))
+			if (grid_project(cam, e, &v->x, &v->y, &v->z))
 				return 1;
 			vert_attrs(w, &fi, e, nrm, st, at);
 			v->pk = pack_attrs(attr_kind(fi.mode, 1), at);
