@@ -1396,8 +1396,6 @@ static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 ** every patch border (where the inner weights are exactly 0 and 1). With
 ** positions_only, only the image y of each point is computed (into ys). Returns
 ** 0, or 1 when a point cannot be projected (the patch must be clipped). */
-typedef int64_t eye_cp[4][4][3];   /* [a across][b along][xyz], eye space */
-
 static void eye16(const wk *w, const pl_patch *p, pl_vec3 e[4][4])
 {
 	int i, j;
@@ -1416,45 +1414,37 @@ static const pl_vec3 (*patch_eye(wk *w, const pl_patch *p))[4]
 	return (const pl_vec3 (*)[4])w->eye;
 }
 
-static void eye_points(wk *w, const wpatch *ps, eye_cp P)
-{
-	const pl_vec3 (*e)[4] = patch_eye(w, ps->p);
-	int a, b;
-	for (a = 0; a < 4; a++)
-		for (b = 0; b < 4; b++) {
-			pl_vec3 q = ps->dir ? e[b][a] : e[a][b];
-			P[a][b][0] = q.x;
-			P[a][b][1] = q.y;
-			P[a][b][2] = q.z;
-		}
-}
-
-/* As described above; P: the patch's eye-space control points in its line
-** direction (eye_points), or NULL to compute them. */
+/* As described above, from the patch's eye-space control points (patch_eye):
+** P(a across, b along) is e[a][b] for dir 0, e[b][a] for dir 1. */
 static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int positions_only,
-                       pl_q16 *ys, const int64_t (*Pin)[4][3])
+                       pl_q16 *ys)
 {
 	pl_frame *fr = w->fr;
 	const pl_camera *cam = &fr->cam;
-	eye_cp Pbuf;
-	const int64_t (*P)[4][3] = Pin;
+	const pl_vec3 *P = &patch_eye(w, ps->p)[0][0];
+	unsigned sa = ps->dir ? 1u : 4u, sb = ps->dir ? 4u : 1u;
 	int64_t C[4][3], E[4][3];  /* the line's control points, their derivative across */
 	uint32_t n = w->n, m;
 	const int32_t *wi = w->bw + 8 * k;
 	int b, c;
 	finfo fi;
-	if (!P) {
-		eye_points(w, ps, Pbuf);
-		P = (const int64_t (*)[4][3])Pbuf;
-	}
-	for (b = 0; b < 4; b++)
-		for (c = positions_only ? 1 : 0; c < 3; c++) {   /* x is not needed for rows */
-			C[b][c] = rnd64(wi[0] * P[0][b][c] + wi[1] * P[1][b][c] + wi[2] * P[2][b][c] +
-			                    wi[3] * P[3][b][c], 30);
-			if (!positions_only)
-				E[b][c] = rnd64(wi[4] * P[0][b][c] + wi[5] * P[1][b][c] + wi[6] * P[2][b][c] +
-				                    wi[7] * P[3][b][c], 30);
+	for (b = 0; b < 4; b++) {
+		const pl_vec3 *p0 = P + (unsigned)b * sb, *p1 = p0 + sa, *p2 = p1 + sa, *p3 = p2 + sa;
+		C[b][0] = rnd64((int64_t)wi[0] * p0->x + (int64_t)wi[1] * p1->x + (int64_t)wi[2] * p2->x +
+		                (int64_t)wi[3] * p3->x, 30);
+		C[b][1] = rnd64((int64_t)wi[0] * p0->y + (int64_t)wi[1] * p1->y + (int64_t)wi[2] * p2->y +
+		                (int64_t)wi[3] * p3->y, 30);
+		C[b][2] = rnd64((int64_t)wi[0] * p0->z + (int64_t)wi[1] * p1->z + (int64_t)wi[2] * p2->z +
+		                (int64_t)wi[3] * p3->z, 30);
+		if (!positions_only) {
+			E[b][0] = rnd64((int64_t)wi[4] * p0->x + (int64_t)wi[5] * p1->x + (int64_t)wi[6] * p2->x +
+			                (int64_t)wi[7] * p3->x, 30);
+			E[b][1] = rnd64((int64_t)wi[4] * p0->y + (int64_t)wi[5] * p1->y + (int64_t)wi[6] * p2->y +
+			                (int64_t)wi[7] * p3->y, 30);
+			E[b][2] = rnd64((int64_t)wi[4] * p0->z + (int64_t)wi[5] * p1->z + (int64_t)wi[6] * p2->z +
+			                (int64_t)wi[7] * p3->z, 30);
 		}
+	}
 	if (positions_only) {
 		for (m = 0; m <= n; m++) {
 			const int32_t *wm = w->bw + 8 * m;
@@ -1622,7 +1612,6 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		** cells; the scratch is one patch block's size for n = 8, so it is
 		** reused by patches and grid lines once freed */
 		pl_q16 *gy;
-		eye_cp P;
 		size_t gbytes = 2 * ((size_t)n + 1) * sizeof(pl_q16) + (size_t)n * n * sizeof(int16_t);
 		th = pl_pool_alloc(&w->pool, gbytes);
 		if (!th)
@@ -1631,10 +1620,9 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 		gy = pl_pool_ptr(&w->pool, th);
 		cy0 = (int16_t *)(void *)(gy + 2 * (n + 1));
 		tmp.dir = 0;
-		eye_points(w, &tmp, P);
 		for (i = 0; i <= n && !tmp.clip; i++) {
 			pl_q16 *g0 = gy + ((i + 1) & 1) * (n + 1), *g1 = gy + (i & 1) * (n + 1);
-			int r = eval_line_p(w, &tmp, i, NULL, 1, g1, (const int64_t (*)[4][3])P);
+			int r = eval_line_p(w, &tmp, i, NULL, 1, g1);
 			if (r < 0) {
 				pl_pool_free(&w->pool, th, gbytes);
 				return r;
@@ -1820,7 +1808,7 @@ static int patch_line(wk *w, wpatch *ps, uint32_t l, void **out)
 			return PL_ERR_NOMEM;
 		/* the pool does not move: ps stays valid */
 		lines[l] = (uint16_t)h;
-		r = eval_line_p(w, ps, l, pl_pool_ptr(&w->pool, h), 0, NULL, NULL);
+		r = eval_line_p(w, ps, l, pl_pool_ptr(&w->pool, h), 0, NULL);
 		if (r < 0)
 			return r;
 		if (r > 0)
