@@ -13,6 +13,11 @@
 #define PL_WITH_DIFFUSION 0
 /* the teapot is patches only (Watkins and the patch methods) */
 #define PL_WITH_MESHES 0
+/* the frames use the default lighting, one light: every pl_lighting, pl_shader
+** and per-light array (the options, the frame, the shading loops) is sized by
+** this, 224 + 280 + ... bytes of stack less than with 8; more lights in a frame
+** give PL_ERR_ARG */
+#define PL_MAX_LIGHTS 1
 /* one sample a pixel, opaque materials */
 #define PL_WITH_AA 0
 #define PL_WITH_TRANSPARENCY 0

@@ -62,6 +62,8 @@
 ** that links one method (see `make lean`); asking for the feature then returns
 ** PL_ERR_UNSUPPORTED. Correctness features (near-plane clipping, penetrating
 ** faces, degenerate patch normals) have no knob. Defaults: everything on. */
+/* AA and transparency left out are refused by pl_render() for every method
+** (the pipeline then has no composition code). */
 /* Antialiasing by sub-scan-lines with exact coverage (opts->aa > 1). */
 #ifndef PL_WITH_AA
 #define PL_WITH_AA 1

@@ -560,6 +560,11 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 	unsigned attrs = sp->interp | sp->array;
 	if (x0 >= x1 || !sp->id)
 		return;
+	/* without antialiasing and transparency (config.h; pl_render refuses
+	** both) nothing is composited: the OVER and ADD code is left out */
+	PL_ASSERT(PL_WITH_AA || PL_WITH_TRANSPARENCY || (mode != PL_PUT_OVER && mode != PL_PUT_ADD));
+	if (!PL_WITH_AA && !PL_WITH_TRANSPARENCY && mode != PL_PUT_DIRECT && mode != PL_PUT_RESOLVE)
+		return;
 	if (fr->pipe.direct) {
 		/* only opaque DIRECT colour spans come (PL_M_DIRECT) */
 		int32_t i0 = x0 - sp->x0;

@@ -141,6 +141,7 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
                       const pl_port *port)
 {
 	unsigned k;
+	int err;
 	if (!scene || !view || !o || !port || !port->ops || !port->ops->line || !o->method)
 		return PL_ERR_ARG;
 	if ((unsigned)port->format >= PL_FMT_COUNT || (unsigned)port->order > PL_ORDER_INTERLACED_BOTTOM ||
@@ -166,7 +167,16 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	if (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF &&
 	    (!o->analysis->impl || o->analysis->impl->check(o->analysis)))
 		return PL_ERR_ARG;
-	return pl_scene_check(scene);
+	if ((err = pl_scene_check(scene)))
+		return err;
+	/* left out of this build (config.h), for every method: the pipeline then
+	** has no composition (PL_PUT_OVER, PL_PUT_ADD) */
+	if (!PL_WITH_AA && o->aa > 1)
+		return PL_ERR_UNSUPPORTED;
+	for (k = 0; !PL_WITH_TRANSPARENCY && k < scene->nmat; k++)
+		if (scene->mat[k].transmit > 0)
+			return PL_ERR_UNSUPPORTED;
+	return 0;
 }
 
 static int frame_init(pl_frame *fr, const pl_scene *scene, const pl_view *view,

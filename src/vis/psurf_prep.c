@@ -163,7 +163,7 @@ void ps_patch_st(const ps_piece *pc, pl_q30 u, pl_q30 v, pl_q30 *s, pl_q30 *t)
 
 /* ---- univariate polynomials: Bernstein root isolation -------------------------- */
 
-static const int64_t binom[9][9] = {
+static const uint8_t binom[9][9] = {   /* up to 70: bytes (flash) */
 	{ 1 }, { 1, 1 }, { 1, 2, 1 }, { 1, 3, 3, 1 }, { 1, 4, 6, 4, 1 },
 	{ 1, 5, 10, 10, 5, 1 }, { 1, 6, 15, 20, 15, 6, 1 }, { 1, 7, 21, 35, 35, 21, 7, 1 },
 	{ 1, 8, 28, 56, 70, 56, 28, 8, 1 },

@@ -784,7 +784,7 @@ int ps_hidden_px(const psurf *ps, const ps_piece *pc, int32_t x0, int32_t x1)
 ** within two steps of an unused right end of ends[idx[0..n)]. Returns that
 ** position in idx, or -1. */
 static int trace_pair(psurf *ps, const ps_piece *pc, int side, const rend *a, const rend *ends,
-                      const int *idx, int n, const uint8_t *used)
+                      const uint8_t *idx, int n, const uint8_t *used)
 {
 	pl_q30 u = a->u, v = a->v, h = PL_Q30_ONE / 48, pu = 0, pv = 0;
 	int64_t xmax = INT64_MIN;
@@ -874,7 +874,8 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 	}
 	/* per region: ends by x, left ends (dir +1) followed by right ends */
 	for (reg = 0; reg < nreg; reg++) {
-		int idx[PS_MAX_ENDS], n = 0, i, j, ok;
+		uint8_t idx[PS_MAX_ENDS];   /* < PS_MAX_ENDS: bytes keep the frame small */
+		int n = 0, i, j, ok;
 		uint8_t used[PS_MAX_ENDS];
 		int8_t side = ((pc->regsign >> reg) & 1) ? 1 : -1;
 		for (i = 0; i < ne; i++)
@@ -884,7 +885,7 @@ void ps_row_piece(psurf *ps, const ps_piece *pc)
 					idx[j] = idx[j - 1];
 					j--;
 				}
-				idx[j] = i;
+				idx[j] = (uint8_t)i;
 			}
 		/* ends within 1/64 pixel of each other (a contour meeting an edge, a
 		** tangency): the order by x says nothing there, so the pairs are found

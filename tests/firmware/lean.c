@@ -28,6 +28,25 @@ static int render(const pl_scene *s, pl_format f, pl_dither d, const pl_method *
 	return pl_render(s, &v, &o, &port, &a, NULL);
 }
 
+/* n lights asked for (PL_MAX_LIGHTS is 1 here: the lighting has one slot, the
+** default light's) */
+static int render_lights(const pl_scene *s, unsigned n, const pl_method *m)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	pl_mem mem;
+	pl_arena a;
+	pl_view_fit(&v, s, 320, 240);
+	pl_render_opts_default(&o);
+	o.method = m;
+	pl_lighting_default(&o.lighting, pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)));
+	o.lighting.n = n;
+	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
+	pl_arena_init(&a, work, sizeof work);
+	return pl_render(s, &v, &o, &port, &a, NULL);
+}
+
 static int render_aa(const pl_scene *s, uint32_t aa, const pl_method *m)
 {
 	pl_view v;
@@ -98,7 +117,13 @@ int main(void)
 		clear.nmat = 1;
 		expect("transparent teapot, hybrid (left out)",
 		       render(&clear, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_hybrid), PL_ERR_UNSUPPORTED);
+		expect("transparent teapot, zbuffer (left out)",
+		       render(&clear, PL_FMT_RGB565, PL_DITHER_DEFAULT, &pl_method_zbuffer), PL_ERR_UNSUPPORTED);
 	}
+	expect("teapot, zbuffer, aa 2 (left out)", render_aa(&fw_scene, 2, &pl_method_zbuffer), PL_ERR_UNSUPPORTED);
+	expect("teapot, hybrid, one light (kept)", render_lights(&fw_scene, 1, &pl_method_hybrid), 0);
+	expect("teapot, hybrid, two lights (PL_MAX_LIGHTS 1)", render_lights(&fw_scene, 2, &pl_method_hybrid),
+	       PL_ERR_ARG);
 	printf("%d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
