@@ -221,8 +221,24 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode);
 ** [0, 1] after >> 15), exactly as pl_line_put() writes such a span. Callable only
 ** when pl_line_rgb_ok(fr); a scan-line method calls it per span, saving the span
 ** record and the dispatch. */
-void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
-                 const int32_t drgb[3]);
+void pl_line_rgb_acc(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
+                     const int32_t drgb[3]);
+static inline void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
+                               const int32_t drgb[3])
+{
+	if (fr->pipe.direct) {
+		/* PL_M_DIRECT: packed into the output line at once */
+		int64_t c[3];
+		c[0] = rgb[0];
+		c[1] = rgb[1];
+		c[2] = rgb[2];
+		fr->pipe.covered += (uint32_t)(x1 - x0);
+		pl_pixel_pack_span(fr->port->format, fr->dither, fr->pipe.y, x0, x1 - x0, c, drgb,
+		                   fr->pipe.line);
+		return;
+	}
+	pl_line_rgb_acc(fr, x0, x1, rgb, drgb);
+}
 static inline int pl_line_rgb_ok(const pl_frame *fr)
 {
 	return fr->pipe.frags == NULL;

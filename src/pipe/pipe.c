@@ -515,8 +515,8 @@ static inline void rgb_run(pl_frame *fr, int32_t x0, int32_t x1, int64_t r, int6
 	}
 }
 
-void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
-                 const int32_t drgb[3])
+void pl_line_rgb_acc(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
+                     const int32_t drgb[3])
 {
 	int64_t n = (int64_t)x1 - x0 - 1;
 	int k;

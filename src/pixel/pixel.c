@@ -456,18 +456,29 @@ int pl_pixel_span_ok(pl_format f, pl_dither d)
 	       pl_dither_resolve(f, d) != PL_DITHER_DIFFUSE;
 }
 
-/* In-range runs (every channel value in [0, 2^30] at every pixel). */
-static void span_565(unsigned ro, unsigned bo, unsigned lo, const uint16_t *tr, int32_t x,
-                     int32_t n, const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+/* In-range runs (every channel value in [0, 2^30] at every pixel). The
+** quantisers' multipliers go through OPAQUE so that x86 compilers emit one
+** multiply, not a shift, a subtract and a copy (a multiply is one cycle on the
+** Cortex-M too). */
+#if defined(__GNUC__)
+#define OPAQUE(v) __asm__("" : "+r"(v))
+#else
+#define OPAQUE(v) ((void)0)
+#endif
+
+PX_INLINE void span_565(unsigned ro, unsigned bo, unsigned lo, const uint16_t *tr, int32_t x,
+                        int32_t n, const uint32_t c[3], const int32_t dc[3], uint8_t *line)
 {
 	uint8_t *o = line + 2 * (size_t)x, *end = o + 2 * (size_t)n;
-	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo];
+	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo], m5 = 31, m6 = 63;
 	uint32_t d0 = (uint32_t)dc[ro], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[bo];
 	unsigned hi = lo ^ 1u;
+	OPAQUE(m5);
+	OPAQUE(m6);
 	for (; o < end; o += 2, x++) {
 		uint32_t t = tr[x & 7];
-		uint32_t v = quant(c0 >> 15, 31, t) << 11 | quant(c1 >> 15, 63, t) << 5 |
-		             quant(c2 >> 15, 31, t);
+		uint32_t v = ((c0 >> 15) * m5 + t) >> 15 << 11 | ((c1 >> 15) * m6 + t) >> 15 << 5 |
+		             ((c2 >> 15) * m5 + t) >> 15;
 		o[lo] = (uint8_t)v;
 		o[hi] = (uint8_t)(v >> 8);
 		c0 += d0;
@@ -476,17 +487,18 @@ static void span_565(unsigned ro, unsigned bo, unsigned lo, const uint16_t *tr, 
 	}
 }
 
-/* rgb888 / bgr888 (bpp 3) and xrgb8888 / xbgr8888 (bpp 4, X = 0xFF). */
-static void span_888(unsigned ro, unsigned bo, unsigned bpp, int32_t x, int32_t n,
-                     const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+/* rgb888 / bgr888 (bpp 3) and xrgb8888 / xbgr8888 (bpp 4, X = 0xFF): q8(). */
+PX_INLINE void span_888(unsigned ro, unsigned bo, unsigned bpp, int32_t x, int32_t n,
+                        const uint32_t c[3], const int32_t dc[3], uint8_t *line)
 {
 	uint8_t *o = line + bpp * (size_t)x, *end = o + bpp * (size_t)n;
-	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo];
+	uint32_t c0 = c[ro], c1 = c[1], c2 = c[bo], m = 255;
 	uint32_t d0 = (uint32_t)dc[ro], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[bo];
+	OPAQUE(m);
 	for (; o < end; o += bpp) {
-		o[0] = q8(c0 >> 15);
-		o[1] = q8(c1 >> 15);
-		o[2] = q8(c2 >> 15);
+		o[0] = (uint8_t)(((c0 >> 15) * m + 16384u) >> 15);
+		o[1] = (uint8_t)(((c1 >> 15) * m + 16384u) >> 15);
+		o[2] = (uint8_t)(((c2 >> 15) * m + 16384u) >> 15);
 		if (bpp == 4)
 			o[3] = 0xFF;
 		c0 += d0;
@@ -495,8 +507,8 @@ static void span_888(unsigned ro, unsigned bo, unsigned bpp, int32_t x, int32_t 
 	}
 }
 
-static void span_332(const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
-                     const int32_t dc[3], uint8_t *line)
+PX_INLINE void span_332(const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
+                        const int32_t dc[3], uint8_t *line)
 {
 	uint8_t *o = line + x, *end = o + n;
 	uint32_t c0 = c[0], c1 = c[1], c2 = c[2];
@@ -513,8 +525,8 @@ static void span_332(const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[
 
 /* mono1 / gray4 / gray8: `bits` a pixel, MSB first; the bits of other pixels in
 ** the span's first and last bytes are kept. */
-static void span_gray(unsigned bits, const uint16_t *tr, int32_t x, int32_t n,
-                      const uint32_t c[3], const int32_t dc[3], uint8_t *line)
+PX_INLINE void span_gray(unsigned bits, const uint16_t *tr, int32_t x, int32_t n,
+                         const uint32_t c[3], const int32_t dc[3], uint8_t *line)
 {
 	uint32_t m = (1u << bits) - 1u, c0 = c[0], c1 = c[1], c2 = c[2];
 	uint32_t d0 = (uint32_t)dc[0], d1 = (uint32_t)dc[1], d2 = (uint32_t)dc[2];
@@ -534,8 +546,8 @@ static void span_gray(unsigned bits, const uint16_t *tr, int32_t x, int32_t n,
 	}
 }
 
-static void span_run(pl_format f, const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
-                     const int32_t dc[3], uint8_t *line)
+PX_INLINE void span_run(pl_format f, const uint16_t *tr, int32_t x, int32_t n, const uint32_t c[3],
+                        const int32_t dc[3], uint8_t *line)
 {
 	switch (f) {
 	case PL_FMT_RGB565: if (FMT_IN(PL_FMT_RGB565)) span_565(0, 2, 0, tr, x, n, c, dc, line); break;
@@ -587,10 +599,10 @@ void pl_pixel_pack_span(pl_format f, pl_dither d, int32_t y, int32_t x0, int32_t
 	/* the threshold row of row y, as pl_dither_resolve() picks it */
 	tr = fmt_bpp[f] < 24 && (d == PL_DITHER_ORDERED || d == PL_DITHER_DEFAULT) ?
 	     bayer_t[(uint32_t)y & 7u] : none_t;
+	/* (unsigned: one compare for both bounds) */
 	for (k = 0; k < 3; k++) {
 		int64_t e = c[k] + (int64_t)dc[k] * last;
-		if (c[k] < 0 || c[k] > one || e < 0 || e > one)
-			in = 0;
+		in &= ((uint64_t)c[k] <= (uint64_t)one) & ((uint64_t)e <= (uint64_t)one);
 		u[k] = (uint32_t)c[k];
 	}
 	if (in) {
