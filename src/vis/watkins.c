@@ -1694,26 +1694,32 @@ static int enter_patch(wk *w, uint32_t o, uint32_t q)
 				}
 			}
 		} else {
-			/* direction: the one whose lines stay alive for fewer rows */
+			/* direction: the one whose lines stay alive for fewer rows; line l
+			** serves strips l - 1 and l, so each strip's row range is found
+			** once and joined with the previous strip's */
 			int64_t life[2] = { 0, 0 };
 			int d;
 			for (d = 0; d < 2; d++) {
+				int32_t plo = INT32_MAX, phi = -1;    /* strip l - 1 */
 				uint32_t l;
 				for (l = 0; l <= n; l++) {
-					int32_t lo = INT32_MAX, hi = -1;
-					uint32_t mm;
-					for (mm = 0; mm < n; mm++) {
-						uint32_t kk;
-						for (kk = l ? l - 1 : 0; kk <= l && kk < n; kk++) {
-							int16_t y = d ? cy0[mm * n + kk] : cy0[kk * n + mm];
+					int32_t lo = INT32_MAX, hi = -1, jl, jh;
+					if (l < n) {
+						uint32_t mm;
+						for (mm = 0; mm < n; mm++) {
+							int16_t y = d ? cy0[mm * n + l] : cy0[l * n + mm];
 							if (y < 0)
 								continue;
 							if (y < lo) lo = y;
 							if (y > hi) hi = y;
 						}
 					}
-					if (hi >= 0)
-						life[d] += hi - lo + 1;
+					jl = lo < plo ? lo : plo;
+					jh = hi > phi ? hi : phi;
+					if (jh >= 0)
+						life[d] += jh - jl + 1;
+					plo = lo;
+					phi = hi;
 				}
 			}
 			tmp.dir = life[1] < life[0] ? 1 : 0;
