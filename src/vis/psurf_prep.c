@@ -9,22 +9,6 @@ typedef int64_t net[4][4][3];     /* P-space control points, Q32 */
 
 /* ---- small helpers --------------------------------------------------------- */
 
-unsigned ps_bitlen(uint64_t v)
-{
-#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__aarch64__))
-	return v ? 64u - (unsigned)__builtin_clzll(v) : 0u;
-#else
-	unsigned n = 0;
-	if (v >> 32) { n += 32; v >>= 32; }
-	if (v >> 16) { n += 16; v >>= 16; }
-	if (v >> 8) { n += 8; v >>= 8; }
-	if (v >> 4) { n += 4; v >>= 4; }
-	if (v >> 2) { n += 2; v >>= 2; }
-	if (v >> 1) { n += 1; v >>= 1; }
-	return n + (unsigned)v;
-#endif
-}
-
 static int64_t shr_round(int64_t v, int n)
 {
 	if (n <= 0)

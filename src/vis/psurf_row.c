@@ -393,8 +393,8 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 		return;
 	}
 	/* J (u', v') = (W'' / 2^kw, 0): dH/dx = -W'' / 2^kw at fixed (u, v) */
-	u1 = pl_fsar(ps_ratio(w * gv, d, 56), (unsigned)pc->kw);
-	v1 = pl_fsar(ps_ratio(-w * gu, d, 56), (unsigned)pc->kw);
+	u1 = pl_fsar(ratio(w * gv, d, 56), (unsigned)pc->kw);
+	v1 = pl_fsar(ratio(-w * gu, d, 56), (unsigned)pc->kw);
 	if (u1 > ((int64_t)1 << 50)) u1 = (int64_t)1 << 50;
 	if (u1 < -((int64_t)1 << 50)) u1 = -((int64_t)1 << 50);
 	if (v1 > ((int64_t)1 << 50)) v1 = (int64_t)1 << 50;
@@ -437,8 +437,8 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 			k = 0;
 		hh = pl_fsar(hh, (unsigned)k);
 		gg = pl_fsar(gg, (unsigned)k);
-		d2[0] = ps_ratio(hv * gg - gv * hh, d, 56);
-		d2[1] = ps_ratio(gu * hh - hu * gg, d, 56);
+		d2[0] = ratio(hv * gg - gv * hh, d, 56);
+		d2[1] = ratio(gu * hh - hu * gg, d, 56);
 		k -= 16;
 		if (k < 0) {
 			d2[0] = pl_fsar(d2[0], (unsigned)-k);

@@ -13,7 +13,8 @@
 ** antialiasing sub-rows, pl_shade_fragment here). */
 #include "psurf.h"
 
-#define VSTEP 16
+#define VSHIFT 4
+#define VSTEP (1 << VSHIFT)
 
 static inline int32_t dot30(const int32_t a[3], const int32_t b[3])
 {
@@ -102,6 +103,7 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 	uint32_t mid = 0, i;
 	int32_t x, vx = -1;
 	int32_t v0[3], v1[3], l[PL_MAX_LIGHTS][3];
+	int64_t amb[3] = { 0, 0, 0 };
 	if (!fl)
 		return;
 	if (fr->ana || fr->shadow.vis) {
@@ -131,16 +133,19 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 		if (fl->id[x] != mid) {
 			mid = fl->id[x];
 			m = pl_scene_material(fr->scene, mid);
+			for (c = 0; c < 3; c++)
+				amb[c] = ((int64_t)m->r[c] * sh->ambient) >> 30;
 		}
-		/* the view direction, exact at multiples of VSTEP, linear between */
+		/* the view direction, exact at multiples of VSTEP, linear between
+		** (VSTEP = 2^VSHIFT: (v1 - v0) (x - vx) / VSTEP, floored) */
 		if (vx < 0 || x >= vx + VSTEP) {
 			vx = x - x % VSTEP;
 			view_dir(fr, vx, y, v0);
 			view_dir(fr, vx + VSTEP, y, v1);
 		}
-		f = (int64_t)(x - vx) * (PL_Q30_ONE / VSTEP);
+		f = x - vx;
 		for (c = 0; c < 3; c++)
-			v[c] = v0[c] + (int32_t)pl_fsar((int64_t)(v1[c] - v0[c]) * f, 30);
+			v[c] = v0[c] + (int32_t)pl_fsar((int64_t)(v1[c] - v0[c]) * f, VSHIFT);
 		n[0] = nq[0] * 32768;
 		n[1] = nq[1] * 32768;
 		n[2] = nq[2] * 32768;
@@ -156,7 +161,7 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 			nv = -nv;
 		}
 		for (c = 0; c < 3; c++)
-			acc[c] = ((int64_t)m->r[c] * sh->ambient) >> 30;
+			acc[c] = amb[c];
 		for (i = 0; i < sh->n; i++) {
 			int32_t ct = dot30(n, l[i]), cb, spec = 0;
 			if (ct <= 0)
