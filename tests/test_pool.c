@@ -120,9 +120,36 @@ static void test_fit_reuse(void)
 	CHECK_EQ(pl_arena_mark(&a), top + 16);
 }
 
+static void test_fit_shrink(void)
+{
+	pl_arena a;
+	pl_pool p;
+	uint32_t x, y, z;
+	size_t top;
+	pl_arena_init(&a, buf, sizeof buf);
+	pl_pool_init(&p, &a);
+	x = pl_pool_alloc_fit(&p, 368);
+	y = pl_pool_alloc_fit(&p, 64);
+	CHECK(x && y);
+	fill(&p, x, 200, 7);
+	top = pl_arena_mark(&a);
+	/* the end of x back to the pool: a 168-byte block fits there, no growth */
+	pl_pool_shrink_fit(&p, x, 368, 200);
+	z = pl_pool_alloc_fit(&p, 168);
+	CHECK(z > x && z < y);
+	CHECK_EQ(pl_arena_mark(&a), top);
+	CHECK(intact(&p, x, 200, 7));
+	/* x freed as the 200-byte block it now is, z too: one block again */
+	pl_pool_free_fit(&p, x, 200);
+	pl_pool_free_fit(&p, z, 168);
+	CHECK(pl_pool_alloc_fit(&p, 368) == x);
+	CHECK_EQ(p.used, (368 + 64) / PL_POOL_UNIT);
+}
+
 int main(void)
 {
 	RUN(test_fit_random);
 	RUN(test_fit_reuse);
+	RUN(test_fit_shrink);
 	return pl_test_report();
 }

@@ -995,7 +995,7 @@ void ps_free_piece(psurf *ps, uint16_t h)
 	ps_piece *pc = pl_pool_ptr(&ps->pool, h);
 	if (pc->sil)
 		pl_pool_free_fit(&ps->pool, pc->sil, sil_bytes(pl_pool_ptr(&ps->pool, pc->sil)));
-	pl_pool_free_fit(&ps->pool, h, sizeof(ps_piece));
+	pl_pool_free_fit(&ps->pool, h, pc->bytes);
 }
 
 /* Hull of the net: 0 fully in front of the near plane and on screen, 1 fully
@@ -1100,9 +1100,16 @@ static int build_piece(psurf *ps, prep_scratch *sc, uint32_t id, uint16_t mat, p
 	set_frame(ps, pc, sc->b);
 	pl_fpatch_from_bezier(&pc->fp, (const int64_t (*)[4][3])sc->b, collapsed);
 	prep_edges(ps, pc, sc);
+	{
+		/* the block ends after the piece's own edges (the rest goes back to the
+		** pool, where its silhouette block may take it next) */
+		size_t keep = offsetof(ps_piece, edge) + (size_t)pc->nedge * sizeof(ps_edgep);
+		pl_pool_shrink_fit(&ps->pool, h, sizeof(ps_piece), keep);
+		pc->bytes = (uint16_t)keep;
+	}
 	err = prep_sil(ps, pc, sc);
 	if (err) {
-		pl_pool_free_fit(&ps->pool, h, sizeof(ps_piece));
+		pl_pool_free_fit(&ps->pool, h, pc->bytes);
 		return err;
 	}
 	for (k = 0; k < pc->nedge; k++) {

@@ -237,6 +237,9 @@ void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes);
 ** from pl_pool_alloc_fit() must be freed with pl_pool_free_fit(). */
 uint32_t pl_pool_alloc_fit(pl_pool *p, size_t bytes);
 void pl_pool_free_fit(pl_pool *p, uint32_t h, size_t bytes);
+/* Gives back the end of fit block h of `bytes` bytes, keeping its first `keep`
+** (it is then a block of `keep` bytes). */
+void pl_pool_shrink_fit(pl_pool *p, uint32_t h, size_t bytes, size_t keep);
 /* u new units at the top (internal to the pool's calls). */
 uint32_t pl_pool_alloc_carve(pl_pool *p, uint32_t u);
 /* The memory of block h (h != 0). */

@@ -291,3 +291,10 @@ void pl_pool_free_fit(pl_pool *p, uint32_t h, size_t bytes)
 		pl_arena_release(p->arena, end - (size_t)fit_at(p, b)->units * PL_POOL_UNIT);
 	}
 }
+
+void pl_pool_shrink_fit(pl_pool *p, uint32_t h, size_t bytes, size_t keep)
+{
+	uint32_t u = units_of(bytes), k = units_of(keep);
+	if (h && k < u)
+		pl_pool_free_fit(p, h + k, (size_t)(u - k) * PL_POOL_UNIT);
+}
