@@ -15,10 +15,11 @@
 #include <string.h>
 #else
 /* Freestanding builds (the RV32 toolchain has no libc headers): the core uses
-** only these three, and a firmware image supplies them (compilers emit memset and
+** only these four, and a firmware image supplies them (compilers emit memset and
 ** memcpy calls for struct copies anyway). */
 void *memset(void *s, int c, size_t n);
 void *memcpy(void *restrict d, const void *restrict s, size_t n);
+void *memmove(void *d, const void *s, size_t n);
 int strcmp(const char *a, const char *b);
 #endif
 
