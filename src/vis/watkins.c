@@ -731,11 +731,16 @@ static int unit_fast(int64_t x, int64_t y, int64_t z, pl_nvec3 *out)
 W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v2, int na,
                       int32_t naa)
 {
-	/* y in sub-rows (naa per row): the plane's y unit is one sub-row */
-	int64_t ex1 = rnd64((int64_t)v1->x - v0->x, 12), ey1 = rnd64(((int64_t)v1->y - v0->y) * naa, 12);
-	int64_t ex2 = rnd64((int64_t)v2->x - v0->x, 12), ey2 = rnd64(((int64_t)v2->y - v0->y) * naa, 12);
-	int64_t det = ex1 * ey2 - ex2 * ey1, g0, g1, dxq, dyq;
-	int32_t xr, yr, ga[6];
+	/* y in sub-rows (naa per row): the plane's y unit is one sub-row. The
+	** operands are 32-bit where the guard band bounds them (|ex| < 2^20,
+	** |ey| < 2^26, |dxq| <= 2^16, |dyq| <= 2^22), so a 32-bit core multiplies
+	** them with one 32 x 32 -> 64-bit product each. */
+	int32_t ex1 = (int32_t)rnd64((int64_t)v1->x - v0->x, 12);
+	int32_t ey1 = (int32_t)rnd64(((int64_t)v1->y - v0->y) * naa, 12);
+	int32_t ex2 = (int32_t)rnd64((int64_t)v2->x - v0->x, 12);
+	int32_t ey2 = (int32_t)rnd64(((int64_t)v2->y - v0->y) * naa, 12);
+	int64_t det = (int64_t)ex1 * ey2 - (int64_t)ex2 * ey1, g0, g1;
+	int32_t xr, yr, ga[6], dxq, dyq;
 	uint32_t m;
 	unsigned s;
 	int k;
@@ -749,14 +754,14 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	f->xr = (int16_t)xr;
 	f->yr = (int16_t)yr;
 	/* reference pixel centre - v0, Q16 (within a pixel) */
-	dxq = (int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x;
-	dyq = ((int64_t)yr * PL_Q16_ONE - v0->y) * naa + PL_Q16_ONE / 2;
+	dxq = (int32_t)((int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x);
+	dyq = (int32_t)(((int64_t)yr * PL_Q16_ONE - v0->y) * naa + PL_Q16_ONE / 2);
 	{
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
 		uint64_t mz;
 		g0 = scaled_rdiv(dz1 * ey2 - dz2 * ey1, &rd, 12, (int64_t)1 << 40);
-		g1 = scaled_rdiv(ex1 * dz2 - ex2 * dz1, &rd, 12, (int64_t)1 << 40);
+		g1 = scaled_rdiv(dz2 * ex1 - dz1 * ex2, &rd, 12, (int64_t)1 << 40);
 		/* the shift that brings both into int32 (s <= 9) */
 		mz = (uint64_t)(g0 < 0 ? -g0 : g0) | (uint64_t)(g1 < 0 ? -g1 : g1);
 		s = mz <= (uint64_t)INT32_MAX ? 0u : 33u - (unsigned)__builtin_clzll(mz);
@@ -769,10 +774,14 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	}
 	m = 0;
 	for (k = 0; k < na; k++) {
-		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits */
-		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		int32_t a = (int32_t)clamp64(rdiv_q(&rd, (d1 * ey2 - d2 * ey1) * 16), -INT32_MAX, INT32_MAX);
-		int32_t b = (int32_t)clamp64(rdiv_q(&rd, (ex1 * d2 - ex2 * d1) * 16), -INT32_MAX, INT32_MAX);
+		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits.
+		** Attributes are within +-2^30 (pack_attrs' ranges): their differences
+		** fit 32 bits but for opposite unit normals, which saturate by 1 */
+		int32_t d1 = sat32((int64_t)v1->a[k] - v0->a[k]), d2 = sat32((int64_t)v2->a[k] - v0->a[k]);
+		int32_t a = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d1 * ey2 - (int64_t)d2 * ey1) * 16),
+		                             -INT32_MAX, INT32_MAX);
+		int32_t b = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d2 * ex1 - (int64_t)d1 * ex2) * 16),
+		                             -INT32_MAX, INT32_MAX);
 		ga[2 * k] = a;
 		ga[2 * k + 1] = b;
 		m |= (uint32_t)(a < 0 ? -a : a) | (uint32_t)(b < 0 ? -b : b);
@@ -1423,18 +1432,21 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 	const pl_camera *cam = &fr->cam;
 	const pl_vec3 *P = &patch_eye(w, ps->p)[0][0];
 	unsigned sa = ps->dir ? 1u : 4u, sb = ps->dir ? 4u : 1u;
-	int64_t C[4][3], E[4][3];  /* the line's control points, their derivative across */
+	/* the line's control points (each a convex combination of control points:
+	** 32 bits) and their derivative across (up to twice as large: 64 bits) */
+	int32_t C[4][3];
+	int64_t E[4][3];
 	uint32_t n = w->n, m;
 	const int32_t *wi = w->bw + 8 * k;
 	int b, c;
 	finfo fi;
 	for (b = 0; b < 4; b++) {
 		const pl_vec3 *p0 = P + (unsigned)b * sb, *p1 = p0 + sa, *p2 = p1 + sa, *p3 = p2 + sa;
-		C[b][0] = rnd64((int64_t)wi[0] * p0->x + (int64_t)wi[1] * p1->x + (int64_t)wi[2] * p2->x +
+		C[b][0] = (int32_t)rnd64((int64_t)wi[0] * p0->x + (int64_t)wi[1] * p1->x + (int64_t)wi[2] * p2->x +
 		                (int64_t)wi[3] * p3->x, 30);
-		C[b][1] = rnd64((int64_t)wi[0] * p0->y + (int64_t)wi[1] * p1->y + (int64_t)wi[2] * p2->y +
+		C[b][1] = (int32_t)rnd64((int64_t)wi[0] * p0->y + (int64_t)wi[1] * p1->y + (int64_t)wi[2] * p2->y +
 		                (int64_t)wi[3] * p3->y, 30);
-		C[b][2] = rnd64((int64_t)wi[0] * p0->z + (int64_t)wi[1] * p1->z + (int64_t)wi[2] * p2->z +
+		C[b][2] = (int32_t)rnd64((int64_t)wi[0] * p0->z + (int64_t)wi[1] * p1->z + (int64_t)wi[2] * p2->z +
 		                (int64_t)wi[3] * p3->z, 30);
 		if (!positions_only) {
 			E[b][0] = rnd64((int64_t)wi[4] * p0->x + (int64_t)wi[5] * p1->x + (int64_t)wi[6] * p2->x +
@@ -1450,8 +1462,10 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 			const int32_t *wm = w->bw + 8 * m;
 			pl_vec3 e;
 			e.x = 0;
-			e.y = sat32(rnd64(wm[0] * C[0][1] + wm[1] * C[1][1] + wm[2] * C[2][1] + wm[3] * C[3][1], 30));
-			e.z = sat32(rnd64(wm[0] * C[0][2] + wm[1] * C[1][2] + wm[2] * C[2][2] + wm[3] * C[3][2], 30));
+			e.y = sat32(rnd64((int64_t)wm[0] * C[0][1] + (int64_t)wm[1] * C[1][1] +
+			                  (int64_t)wm[2] * C[2][1] + (int64_t)wm[3] * C[3][1], 30));
+			e.z = sat32(rnd64((int64_t)wm[0] * C[0][2] + (int64_t)wm[1] * C[1][2] +
+			                  (int64_t)wm[2] * C[2][2] + (int64_t)wm[3] * C[3][2], 30));
 			if (fast_y(cam, e, &ys[m]))
 				return 1;
 		}
@@ -1469,9 +1483,11 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 		pl_q30 st[2];
 		int32_t pos[3];
 		for (c = 0; c < 3; c++) {
-			pos[c] = sat32(rnd64(wm[0] * C[0][c] + wm[1] * C[1][c] + wm[2] * C[2][c] + wm[3] * C[3][c], 30));
+			pos[c] = sat32(rnd64((int64_t)wm[0] * C[0][c] + (int64_t)wm[1] * C[1][c] +
+			                     (int64_t)wm[2] * C[2][c] + (int64_t)wm[3] * C[3][c], 30));
 			da[c] = rnd64(wm[0] * E[0][c] + wm[1] * E[1][c] + wm[2] * E[2][c] + wm[3] * E[3][c], 14);
-			db[c] = rnd64(wm[4] * C[0][c] + wm[5] * C[1][c] + wm[6] * C[2][c] + wm[7] * C[3][c], 14);
+			db[c] = rnd64((int64_t)wm[4] * C[0][c] + (int64_t)wm[5] * C[1][c] +
+			              (int64_t)wm[6] * C[2][c] + (int64_t)wm[7] * C[3][c], 14);
 		}
 		e = pl_vec3_make(pos[0], pos[1], pos[2]);
 		/* (s, t) only where a vertex carries them */
