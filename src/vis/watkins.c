@@ -2686,11 +2686,32 @@ static int walk_row_aa(wk *w)
 
 /* Shell sort (Ciura's gaps) of the entering edges by pixel (in aux, see
 ** edge_activate); aux is the span face's slot again afterwards. */
+#define FRESH_KEYS 96
 static void fresh_sort(const wk *w, uint16_t *a, uint32_t n)
 {
 	static const uint8_t gaps[] = { 57, 23, 10, 4, 1 };
 	unsigned g;
 	uint32_t i;
+	if (n <= FRESH_KEYS) {
+		/* a row's usual worth: keys (pixel, handle) sorted on the stack */
+		uint32_t key[FRESH_KEYS];
+		for (i = 0; i < n; i++)
+			key[i] = (uint32_t)EDGE(w, a[i])->aux << 16 | a[i];
+		for (g = 0; g < sizeof gaps; g++) {
+			uint32_t h = gaps[g];
+			for (i = h; i < n; i++) {
+				uint32_t v = key[i], j = i;
+				while (j >= h && key[j - h] > v) {
+					key[j] = key[j - h];
+					j -= h;
+				}
+				key[j] = v;
+			}
+		}
+		for (i = 0; i < n; i++)
+			a[i] = (uint16_t)key[i];
+		return;
+	}
 	for (g = 0; g < sizeof gaps; g++) {
 		uint32_t h = gaps[g];
 		for (i = h; i < n; i++) {
