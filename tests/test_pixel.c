@@ -849,7 +849,7 @@ static void test_pack_span(void)
 						if (kind == 1)
 							c[s] += (int64_t)(rnd() % 4096) - 2048 - (rnd() & 1 ? 0 : (1 << 30));
 						else if (kind == 2)
-							dc[s] = (int32_t)(rnd() << 8) - (1 << 30) * (int32_t)(rnd() & 1);
+							dc[s] = (int32_t)(rnd() % (1u << 31)) - (1 << 30) * (int32_t)(rnd() & 1);
 						else if (kind == 3)
 							c[s] = -(int64_t)(rnd() % (1u << 24)) * 256 * 3;
 					}
