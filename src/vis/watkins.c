@@ -245,6 +245,23 @@ static inline int64_t pow2(unsigned s)
 #endif
 #endif
 
+/* An int32 value held in the machine's natural width: 64-bit hosts keep 64-bit
+** operands (no sign extensions), 32-bit cores get one 32 x 32 -> 64-bit
+** product per multiplication. The values are the same, so are the results.
+** W_NARROW (1 or 0) overrides. */
+#ifndef W_NARROW
+#if defined(UINTPTR_MAX) && UINTPTR_MAX > 0xFFFFFFFFu
+#define W_NARROW 0
+#else
+#define W_NARROW 1
+#endif
+#endif
+#if W_NARROW
+typedef int32_t wnat;
+#else
+typedef int64_t wnat;
+#endif
+
 typedef struct rdiv { int64_t d; uint64_t m, inv; } rdiv;
 
 static inline void rdiv_init(rdiv *r, int64_t d)        /* d != 0 */
@@ -735,12 +752,13 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	** operands are 32-bit where the guard band bounds them (|ex| < 2^20,
 	** |ey| < 2^26, |dxq| <= 2^16, |dyq| <= 2^22), so a 32-bit core multiplies
 	** them with one 32 x 32 -> 64-bit product each. */
-	int32_t ex1 = (int32_t)rnd64((int64_t)v1->x - v0->x, 12);
-	int32_t ey1 = (int32_t)rnd64(((int64_t)v1->y - v0->y) * naa, 12);
-	int32_t ex2 = (int32_t)rnd64((int64_t)v2->x - v0->x, 12);
-	int32_t ey2 = (int32_t)rnd64(((int64_t)v2->y - v0->y) * naa, 12);
+	wnat ex1 = (wnat)rnd64((int64_t)v1->x - v0->x, 12);
+	wnat ey1 = (wnat)rnd64(((int64_t)v1->y - v0->y) * naa, 12);
+	wnat ex2 = (wnat)rnd64((int64_t)v2->x - v0->x, 12);
+	wnat ey2 = (wnat)rnd64(((int64_t)v2->y - v0->y) * naa, 12);
 	int64_t det = (int64_t)ex1 * ey2 - (int64_t)ex2 * ey1, g0, g1;
-	int32_t xr, yr, ga[6], dxq, dyq;
+	int32_t xr, yr, ga[6];
+	wnat dxq, dyq;
 	uint32_t m;
 	unsigned s;
 	int k;
@@ -754,8 +772,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	f->xr = (int16_t)xr;
 	f->yr = (int16_t)yr;
 	/* reference pixel centre - v0, Q16 (within a pixel) */
-	dxq = (int32_t)((int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x);
-	dyq = (int32_t)(((int64_t)yr * PL_Q16_ONE - v0->y) * naa + PL_Q16_ONE / 2);
+	dxq = (wnat)((int64_t)xr * PL_Q16_ONE + PL_Q16_ONE / 2 - v0->x);
+	dyq = (wnat)(((int64_t)yr * PL_Q16_ONE - v0->y) * naa + PL_Q16_ONE / 2);
 	{
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
@@ -774,10 +792,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	}
 	m = 0;
 	for (k = 0; k < na; k++) {
-		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits.
-		** Attributes are within +-2^30 (pack_attrs' ranges): their differences
-		** fit 32 bits but for opposite unit normals, which saturate by 1 */
-		int32_t d1 = sat32((int64_t)v1->a[k] - v0->a[k]), d2 = sat32((int64_t)v2->a[k] - v0->a[k]);
+		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits */
+		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
 		int32_t a = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d1 * ey2 - (int64_t)d2 * ey1) * 16),
 		                             -INT32_MAX, INT32_MAX);
 		int32_t b = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d2 * ex1 - (int64_t)d1 * ex2) * 16),
@@ -1434,7 +1450,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 	unsigned sa = ps->dir ? 1u : 4u, sb = ps->dir ? 4u : 1u;
 	/* the line's control points (each a convex combination of control points:
 	** 32 bits) and their derivative across (up to twice as large: 64 bits) */
-	int32_t C[4][3];
+	wnat C[4][3];
 	int64_t E[4][3];
 	uint32_t n = w->n, m;
 	const int32_t *wi = w->bw + 8 * k;
@@ -1442,11 +1458,11 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 	finfo fi;
 	for (b = 0; b < 4; b++) {
 		const pl_vec3 *p0 = P + (unsigned)b * sb, *p1 = p0 + sa, *p2 = p1 + sa, *p3 = p2 + sa;
-		C[b][0] = (int32_t)rnd64((int64_t)wi[0] * p0->x + (int64_t)wi[1] * p1->x + (int64_t)wi[2] * p2->x +
+		C[b][0] = (wnat)rnd64((int64_t)wi[0] * p0->x + (int64_t)wi[1] * p1->x + (int64_t)wi[2] * p2->x +
 		                (int64_t)wi[3] * p3->x, 30);
-		C[b][1] = (int32_t)rnd64((int64_t)wi[0] * p0->y + (int64_t)wi[1] * p1->y + (int64_t)wi[2] * p2->y +
+		C[b][1] = (wnat)rnd64((int64_t)wi[0] * p0->y + (int64_t)wi[1] * p1->y + (int64_t)wi[2] * p2->y +
 		                (int64_t)wi[3] * p3->y, 30);
-		C[b][2] = (int32_t)rnd64((int64_t)wi[0] * p0->z + (int64_t)wi[1] * p1->z + (int64_t)wi[2] * p2->z +
+		C[b][2] = (wnat)rnd64((int64_t)wi[0] * p0->z + (int64_t)wi[1] * p1->z + (int64_t)wi[2] * p2->z +
 		                (int64_t)wi[3] * p3->z, 30);
 		if (!positions_only) {
 			E[b][0] = rnd64((int64_t)wi[4] * p0->x + (int64_t)wi[5] * p1->x + (int64_t)wi[6] * p2->x +
