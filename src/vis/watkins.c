@@ -2798,7 +2798,16 @@ static inline void ael_keep(const wk *w, wnext *nx, uint32_t eh, wedge *e)
 		nx->dead++;
 		return;
 	}
-	x = sat32((int64_t)e->x + (int64_t)(nx->next - w->row) * e->dx);
+	if (nx->next - w->row == 1) {
+		/* the usual step, in 32 bits (cores without a cheap 64-bit add):
+		** saturated exactly as sat32() would */
+		uint32_t r = (uint32_t)e->x + (uint32_t)e->dx;
+		x = (int32_t)r;
+		if ((int32_t)(((uint32_t)e->x ^ r) & ((uint32_t)e->dx ^ r)) < 0)
+			x = e->dx < 0 ? INT32_MIN : INT32_MAX;
+	} else {
+		x = sat32((int64_t)e->x + (int64_t)(nx->next - w->row) * e->dx);
+	}
 	e->x = x;
 	q = nx->k++;
 	if (x >= nx->lastx) {
