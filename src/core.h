@@ -176,7 +176,10 @@ struct pl_frame {
 		pl_fragline *frags;     /* the fragment line of this row (own or a method's) */
 		pl_c15 *acc;            /* 3 per pixel: premultiplied colour */
 		int acc_nrm;            /* acc is own.nrm (pipe.c, acc_in_nrm) */
-		uint16_t *cov;          /* coverage so far, Q15 */
+		uint16_t *cov;          /* coverage so far, Q15; NULL (pipe.c, no_cov): a
+		                           pixel is covered when its fragment's id is set */
+		int frags_lit;          /* no_cov: the method made every colour of the row
+		                           (psurf_shade), none is left to shade */
 		uint8_t *out[2];        /* packed line buffers */
 		unsigned out_i, nout;
 		int16_t *err;           /* error-diffusion line, or NULL */

@@ -100,11 +100,26 @@ static int acc_in_nrm(const pl_frame *fr, int want_frags)
 	       !(o->analysis && o->analysis->mode != PL_ANALYSIS_OFF);
 }
 
+/* Whether the line needs no coverage array either: with acc_nrm and no
+** transmitting material every fragment is opaque and put RESOLVE, so a pixel is
+** covered exactly when it has a fragment (id != 0), and the only "colour
+** already made" case is a whole line the method shaded itself (frags_lit). */
+static int no_cov(const pl_frame *fr, int want_frags)
+{
+	uint32_t k;
+	if (!acc_in_nrm(fr, want_frags))
+		return 0;
+	for (k = 0; k < fr->scene->nmat; k++)
+		if (fr->scene->mat[k].transmit > 0)
+			return 0;
+	return 1;
+}
+
 size_t pl_pipe_arena_bytes(const pl_frame *fr, int want_frags)
 {
 	size_t w = (size_t)fr->width;
-	size_t n = (acc_in_nrm(fr, want_frags) ? 0 : 3 * w * sizeof(pl_c15)) + w * sizeof(uint16_t) +
-	           2 * ALIGN_PAD;
+	size_t n = (acc_in_nrm(fr, want_frags) ? 0 : 3 * w * sizeof(pl_c15)) +
+	           (no_cov(fr, want_frags) ? 0 : w * sizeof(uint16_t)) + 2 * ALIGN_PAD;
 	unsigned nout = fr->port->line_buffers == 2 ? 2 : 1;
 	if (!(acc_in_nrm(fr, want_frags) && nout == 1))   /* else the line is packed into depth */
 		n += nout * (pl_format_line_bytes(fr->port->format, fr->width) + ALIGN_PAD);
@@ -193,8 +208,9 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	fr->pipe.acc_nrm = acc_in_nrm(fr, want_frags);
 	if (!fr->pipe.acc_nrm)
 		fr->pipe.acc = pl_arena_array(fr->arena, 3 * w, sizeof(pl_c15));
-	fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t));
-	if ((!fr->pipe.acc_nrm && !fr->pipe.acc) || !fr->pipe.cov)
+	if (!no_cov(fr, want_frags) && !(fr->pipe.cov = pl_arena_array(fr->arena, w, sizeof(uint16_t))))
+		return PL_ERR_NOMEM;
+	if (!fr->pipe.acc_nrm && !fr->pipe.acc)
 		return PL_ERR_NOMEM;
 	/* acc_nrm with one line buffer: the packed line goes into the fragment
 	** line's depths, dead too once the colours are made (at most 4 bytes a
@@ -217,7 +233,8 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	/* acc and cov start empty for the whole line; later rows clear only what the
 	** row before them wrote */
 	memset(fr->pipe.acc, 0, 3 * w * sizeof(pl_c15));
-	memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
+	if (fr->pipe.cov)
+		memset(fr->pipe.cov, 0, w * sizeof(uint16_t));
 	fr->pipe.px0 = fr->pipe.px1 = 0;
 	return 0;
 }
@@ -235,7 +252,9 @@ void pl_line_begin(pl_frame *fr, int32_t y)
 	}
 	/* only the pixels the last row wrote are not empty */
 	memset(fr->pipe.acc + 3 * a, 0, 3 * n * sizeof(pl_c15));
-	memset(fr->pipe.cov + a, 0, n * sizeof(uint16_t));
+	if (fr->pipe.cov)
+		memset(fr->pipe.cov + a, 0, n * sizeof(uint16_t));
+	fr->pipe.frags_lit = 0;
 	fr->pipe.x0 = fr->width;
 	fr->pipe.x1 = 0;
 	if (fr->pipe.own.depth) {
@@ -348,12 +367,14 @@ static void shade_resolved(pl_frame *fr)
 	for (x = 0; x < fr->width; x++) {
 		pl_c15 *c = fr->pipe.acc + 3 * x;
 		uint32_t id = fl->id[x];
-		if (!id || (fl->lit ? fl->lit[x] == LIT_DIRECT : fr->pipe.cov[x] != 0))
+		if (!id || (fl->lit ? fl->lit[x] == LIT_DIRECT : fr->pipe.cov ? fr->pipe.cov[x] != 0 :
+		                                                            fr->pipe.frags_lit))
 			continue;   /* empty, or put DIRECT: its colour is in acc already (a
 			               line without lit: what is covered before the shading) */
 		if (fr->ana && fl->st &&
 		    pl_ana_shade(fr, id, fl->st + 2 * x, x, fl->depth[x], fl->nrm + 3 * x, NULL, c)) {
-			fr->pipe.cov[x] = PL_C_ONE;
+			if (fr->pipe.cov)
+				fr->pipe.cov[x] = PL_C_ONE;
 			continue;   /* a patch under surface analysis */
 		}
 		if (fl->lit && fl->lit[x]) {
@@ -377,7 +398,8 @@ static void shade_resolved(pl_frame *fr)
 				nq[2] = n[2];
 			}
 		}
-		fr->pipe.cov[x] = PL_C_ONE;
+		if (fr->pipe.cov)
+			fr->pipe.cov[x] = PL_C_ONE;
 	}
 }
 
@@ -565,6 +587,10 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 	PL_ASSERT(PL_WITH_AA || PL_WITH_TRANSPARENCY || (mode != PL_PUT_OVER && mode != PL_PUT_ADD));
 	if (!PL_WITH_AA && !PL_WITH_TRANSPARENCY && mode != PL_PUT_DIRECT && mode != PL_PUT_RESOLVE)
 		return;
+	/* no coverage line (no_cov): only RESOLVE spans come */
+	PL_ASSERT(fr->pipe.cov || fr->pipe.direct || mode == PL_PUT_RESOLVE);
+	if (!fr->pipe.cov && !fr->pipe.direct && mode != PL_PUT_RESOLVE)
+		return;
 	if (fr->pipe.direct) {
 		/* only opaque DIRECT colour spans come (PL_M_DIRECT) */
 		int32_t i0 = x0 - sp->x0;
@@ -606,7 +632,8 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 			} else {
 				/* no colour arrays (pl_fragline_fields): only normals come */
 				PL_ASSERT(!(attrs & PL_SPAN_RGB));
-				fr->pipe.cov[x] = 0;
+				if (fr->pipe.cov)
+					fr->pipe.cov[x] = 0;
 			}
 			if (attrs & PL_SPAN_NRM) {
 				span_nrm(sp, i, &n);
@@ -686,7 +713,7 @@ int pl_line_end(pl_frame *fr)
 	if (fr->pipe.x1 < fr->pipe.x0)
 		fr->pipe.x0 = fr->pipe.x1 = 0;
 	for (x = fr->pipe.x0; x < fr->pipe.x1; x++) {
-		uint32_t cv = fr->pipe.cov[x];
+		uint32_t cv = fr->pipe.cov ? fr->pipe.cov[x] : fr->pipe.frags->id[x] ? PL_C_ONE : 0;
 		if (cv) {
 			covered++;
 			if (cv < PL_C_ONE) {

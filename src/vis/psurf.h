@@ -58,7 +58,9 @@
 #define PS_MAX_SPLIT 3        /* near-plane subdivision depth */
 #define PS_MAX_PIECES 64      /* pieces of one patch (4^PS_MAX_SPLIT) */
 #define PS_CHUNK 32           /* fragments per pl_line_put */
-#define PS_MAX_ENDS 48        /* span ends of one piece on one row */
+/* span ends of one piece on one row: at most one per edge piece and two per
+** contour piece, so the checks against it never drop an end */
+#define PS_MAX_ENDS (PS_MAX_EDGEP + 2 * PS_MAX_SILP)
 #define PS_XSCRATCH 1856      /* scratch bytes the X scans may use beside the chunk */
 
 /* Boundary coordinate of the unit square, counter-clockwise: edge e (0: t = 0,

@@ -49,7 +49,7 @@ static void view_dir(const pl_frame *fr, int32_t x, int32_t y, int32_t v[3])
 ** pl_fragline_fields), straight into the pipeline's colour line, covered. */
 static inline int is_lit(const pl_frame *fr, const pl_fragline *fl, int32_t x)
 {
-	return fl->lit ? fl->lit[x] != 0 : fr->pipe.cov[x] != 0;
+	return fl->lit ? fl->lit[x] != 0 : fr->pipe.cov ? fr->pipe.cov[x] != 0 : fr->pipe.frags_lit;
 }
 
 static inline pl_c15 *lit_rgb(pl_frame *fr, pl_fragline *fl, int32_t x)
@@ -58,7 +58,8 @@ static inline pl_c15 *lit_rgb(pl_frame *fr, pl_fragline *fl, int32_t x)
 		fl->lit[x] = 1;
 		return fl->rgb + 3 * x;
 	}
-	fr->pipe.cov[x] = PL_C_ONE;
+	if (fr->pipe.cov)
+		fr->pipe.cov[x] = PL_C_ONE;
 	return fr->pipe.acc + 3 * x;
 }
 
@@ -89,6 +90,8 @@ static void shade_slow(pl_frame *fr, pl_fragline *fl, int32_t y)
 			out[2] = c[2];
 		}
 	}
+	if (fl == fr->pipe.frags)
+		fr->pipe.frags_lit = 1;
 }
 
 void ps_shade_line(pl_frame *fr)
@@ -184,6 +187,8 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 			out[c] = (pl_c15)(q < 0 ? 0 : q > PL_C_ONE ? PL_C_ONE : q);
 		}
 	}
+	if (fl == fr->pipe.frags)
+		fr->pipe.frags_lit = 1;   /* every fragment of the row has its colour */
 }
 
 void ps_shade_at(const psurf *ps, const pl_material *m, const pl_q30 n[3], int32_t x, pl_depth z,
