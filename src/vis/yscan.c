@@ -119,6 +119,21 @@ void pl_pool_reset(pl_pool *p)
 	memset(p->small, 0, sizeof p->small);
 }
 
+/* The free-list link in a free block's first two bytes, byte by byte (any
+** type's storage, and no memcpy call on cores where -Os keeps it one). */
+static inline uint16_t link_get(const pl_pool *p, uint32_t h)
+{
+	const unsigned char *b = pl_pool_ptr(p, h);
+	return (uint16_t)(b[0] | b[1] << 8);
+}
+
+static inline void link_set(const pl_pool *p, uint32_t h, uint32_t nx)
+{
+	unsigned char *b = pl_pool_ptr(p, h);
+	b[0] = (unsigned char)nx;
+	b[1] = (unsigned char)(nx >> 8);
+}
+
 static uint32_t units_of(size_t bytes)
 {
 	size_t u = (bytes + PL_POOL_UNIT - 1) / PL_POOL_UNIT;
@@ -134,7 +149,7 @@ uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
 	if (u < PL_POOL_SMALL) {
 		if ((h = p->small[u]) != 0) {
 			uint16_t nx;
-			memcpy(&nx, pl_pool_ptr(p, h), sizeof nx);
+			nx = link_get(p, h);
 			p->small[u] = nx;
 			p->used += u;
 			return h;
@@ -144,7 +159,7 @@ uint32_t pl_pool_alloc(pl_pool *p, size_t bytes)
 			if (p->cls_size[c] == u && p->cls_head[c]) {
 				uint16_t nx;
 				h = p->cls_head[c];
-				memcpy(&nx, pl_pool_ptr(p, h), sizeof nx);
+				nx = link_get(p, h);
 				p->cls_head[c] = nx;
 				p->used += u;
 				return h;
@@ -187,7 +202,7 @@ void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes)
 	p->used -= u;
 	if (u < PL_POOL_SMALL) {
 		nx = p->small[u];
-		memcpy(pl_pool_ptr(p, h), &nx, sizeof nx);
+		link_set(p, h, nx);
 		p->small[u] = (uint16_t)h;
 		return;
 	}
@@ -202,7 +217,7 @@ void pl_pool_free(pl_pool *p, uint32_t h, size_t bytes)
 		p->ncls++;
 	}
 	nx = p->cls_head[c];
-	memcpy(pl_pool_ptr(p, h), &nx, sizeof nx);
+	link_set(p, h, nx);
 	p->cls_head[c] = (uint16_t)h;
 }
 
