@@ -846,21 +846,45 @@ static void hyb_span(psurf *ps, const ps_piece *pc, const ps_span *sp)
 		}
 		if (L <= HYB_PIX_L) {
 			/* a short subspan that fails: its pixels exactly, one by one (eq. 6.1
-			** with delta = one pixel costs less than the ends a split needs) */
+			** with delta = one pixel costs less than the ends a split needs),
+			** each from the quintic Hermite of (u, v) through both ends, which
+			** lands close enough for Newton to finish in one or two steps */
 			ps_span part = *sp;
-			if (ltr) {
-				part.xl = cur.x;
-				part.xr = top->x;                  /* up to the pixel before top */
-			} else {
-				part.xl = top->x + 1;              /* from the pixel after top */
-				part.xr = cur.x + 1;
+			int i;
+			unsigned bits = ps->xm->px_bits ? ps->xm->px_bits : 14;
+			pl_q30 lu = cur.u, lv = cur.v;
+			int64_t xi = 0;
+			emit_exact(ps, pc, &cur, xc0);
+			for (i = 1; i < L; i++) {
+				ps_pt q;
+				pl_q30 nq[3];
+				xi = (int64_t)(xc0 + step * i) * PL_Q16_ONE + PL_Q16_ONE / 2;
+				predict_mid(&cur, top, L, i, step, &q);
+				if (ps_solve_bits(ps, pc, xi, 1, sp->side, 4, bits, 0, &q))
+					break;
+				ps_normal(ps, pc, &q.f, nq);
+				ps_frag_next(ps, pc, xc0 + step * i, ps_depth(ps, pc, &q.f), nq, q.u, q.v);
+				lu = q.u;
+				lv = q.v;
 			}
-			part.ul = ltr ? cur.u : top->u;
-			part.vl = ltr ? cur.v : top->v;
-			part.ur = ltr ? top->u : cur.u;
-			part.vr = ltr ? top->v : cur.v;
-			part.kl = part.kr = PS_END_EDGE;
-			ps_pixels(ps, pc, &part);
+			if (i < L) {
+				/* pixel i and the rest by ps_pixels' walk, from the last one solved */
+				if (ltr) {
+					part.xl = xi;
+					part.xr = top->x;              /* up to the pixel before top */
+					part.ul = lu;
+					part.vl = lv;
+				} else {
+					part.xl = top->x + 1;          /* from the pixel after top */
+					part.xr = xi + 1;
+					part.ul = top->u;
+					part.vl = top->v;
+				}
+				part.ur = ltr ? top->u : lu;
+				part.vr = ltr ? top->v : lv;
+				part.kl = part.kr = PS_END_EDGE;
+				ps_pixels(ps, pc, &part);
+			}
 			cur = *top;
 			sp_n--;
 			continue;
