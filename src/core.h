@@ -230,7 +230,7 @@ void pl_line_rgb_acc(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
 static inline void pl_line_rgb(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
                                const int32_t drgb[3])
 {
-	if (fr->pipe.direct) {
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		/* PL_M_DIRECT: packed into the output line at once */
 		int64_t c[3];
 		c[0] = rgb[0];

@@ -27,6 +27,10 @@
 ** The other methods' images keep it: patches shade exact by default. */
 #ifdef FW_GOURAUD_ONLY
 #define PL_WITH_PHONG 0
+#else
+/* the other images' methods never pack spans straight into the line (only
+** Watkins is PL_M_DIRECT): that code stays out of their flash */
+#define PL_WITH_DIRECT 0
 #endif
 
 #endif

@@ -88,6 +88,14 @@
 #define PL_WITH_PATCH_METHOD_MESHES PL_WITH_MESHES
 #endif
 
+/* The opaque flat and Gouraud spans of PL_M_DIRECT methods (Watkins) packed
+** straight into the output line, without the colour line; 0: through the colour
+** line (the same bytes, 8 more bytes a pixel of arena), for images of other
+** methods, which never use it. */
+#ifndef PL_WITH_DIRECT
+#define PL_WITH_DIRECT 1
+#endif
+
 /* Programmer-error assertions; data errors are return codes, never asserts. */
 #ifndef PL_ASSERT
 #define PL_ASSERT(c) ((void)0)

@@ -197,8 +197,8 @@ int pl_pipe_init(pl_frame *fr, int want_frags)
 	fr->pipe.fast_bg = pl_dither_resolve(fr->port->format, fr->dither) == PL_DITHER_NONE &&
 	                   pl_format_bpp(fr->port->format) >= 8 &&
 	                   fr->port->format != PL_FMT_YUYV && fr->port->format != PL_FMT_UYVY;
-	fr->pipe.direct = can_direct(fr, want_frags);
-	if (fr->pipe.direct) {
+	fr->pipe.direct = PL_WITH_DIRECT && can_direct(fr, want_frags);
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		/* no colour line: spans are packed into the output line as they come */
 		for (i = 0; i < fr->pipe.nout; i++)
 			if (!(fr->pipe.out[i] = pl_arena_alloc(fr->arena, fr->pipe.line_bytes)))
@@ -245,7 +245,7 @@ void pl_line_begin(pl_frame *fr, int32_t y)
 	size_t a = (size_t)fr->pipe.px0, n = (size_t)(fr->pipe.px1 - fr->pipe.px0);
 	fr->pipe.y = y;
 	fr->pipe.resolved_shaded = 0;
-	if (fr->pipe.direct) {
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		fr->pipe.frags = NULL;
 		direct_begin(fr);
 		return;
@@ -542,7 +542,7 @@ void pl_line_rgb_acc(pl_frame *fr, int32_t x0, int32_t x1, const int32_t rgb[3],
 {
 	int64_t n = (int64_t)x1 - x0 - 1;
 	int k;
-	if (fr->pipe.direct) {
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		direct_rgb(fr, x0, x1, rgb[0], rgb[1], rgb[2], drgb);
 		return;
 	}
@@ -591,7 +591,7 @@ void pl_line_put(pl_frame *fr, const pl_span *sp, unsigned mode)
 	PL_ASSERT(fr->pipe.cov || fr->pipe.direct || mode == PL_PUT_RESOLVE);
 	if (!fr->pipe.cov && !fr->pipe.direct && mode != PL_PUT_RESOLVE)
 		return;
-	if (fr->pipe.direct) {
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		/* only opaque DIRECT colour spans come (PL_M_DIRECT) */
 		int32_t i0 = x0 - sp->x0;
 		PL_ASSERT(mode == PL_PUT_DIRECT && attrs == (PL_SPAN_Z | PL_SPAN_RGB) && !sp->array);
@@ -698,7 +698,7 @@ int pl_line_end(pl_frame *fr)
 	uint32_t covered = 0;
 	int err;
 	int32_t first;
-	if (fr->pipe.direct) {
+	if (PL_WITH_DIRECT && fr->pipe.direct) {
 		if ((err = fr->pipe.pending)) {
 			fr->pipe.pending = 0;
 			return err;
