@@ -2885,6 +2885,7 @@ static inline int face_off(wk *w, uint32_t fh)
 	return 0;
 }
 
+#define WALK_FEW 8
 /* Walks the AEL (and the entering edges, merged in by pixel) of the current
 ** sub-row: faces on and off at each crossing, spans resolved between; then every
 ** edge steps on to the sub-row `next` (see above). Edges need only be in pixel
@@ -2957,6 +2958,25 @@ static int walk_row(wk *w, int coherent, int32_t next)
 					int64_t a1 = a0 + as * (p - 1 - prev), b1 = b0 + bs * (p - 1 - prev);
 					win = a0 < b0 && a1 < b1 ? w->pres[0] : b0 < a0 && b1 < a1 ? w->pres[1] : 0;
 					kept = win && coherent && win == pe_->aux;
+				} else if (np <= WALK_FEW) {
+					/* a few layers (silhouettes, the handle before the body): the
+					** face nearest at x0, if nearest at p - 1 too */
+					int64_t d0[WALK_FEW], d1[WALK_FEW];
+					uint32_t q, b = 0;
+					for (q = 0; q < np; q++) {
+						const wface *f = FACE(w, w->pres[q]);
+						d0[q] = depth_at(w, f, (int32_t)prev);
+						d1[q] = d0[q] + (int64_t)f->za * pow2(ZSH(f)) * (p - 1 - prev);
+						if (d0[q] < d0[b])
+							b = q;
+					}
+					for (q = 0; q < np; q++)
+						if (q != b && (d0[q] <= d0[b] || d1[q] <= d1[b]))
+							break;
+					if (q == np) {
+						win = w->pres[b];
+						kept = coherent && win == pe_->aux;
+					}
 				}
 				if (win) {
 					/* pieces of one face that touch go out as one */
