@@ -232,17 +232,15 @@ static inline int64_t pow2(unsigned s)
 	return (int64_t)1 << s;
 }
 
-/* Several quotients by one divisor: trunc(n / d) for |n| < 2^62. Where 64-bit
-** division is a library call (32-bit cores: __aeabi_ldivmod, about a hundred
-** instructions), the divisor's reciprocal is found once and each quotient is
-** its high product with n, corrected to the exact quotient, so every target
-** gets the same bits; 64-bit hosts divide. W_RECIP_DIV (1 or 0) overrides. */
+/* Several quotients by one divisor: trunc(n / d) for |n| < 2^62. With
+** W_RECIP_DIV 1 the divisor's reciprocal is found once and each quotient is its
+** high product with n, corrected to the exact quotient (the same bits as the
+** division). Off by default everywhere: on the Cortex-M3 (QEMU instruction
+** counts, teapot dice 8) the reciprocal (a 64 / 64-bit division of 2^64 - 1)
+** plus about 50 instructions a quotient cost more than libgcc's division, whose
+** divisors here fit 32 bits (the hardware UDIV path). */
 #ifndef W_RECIP_DIV
-#if defined(UINTPTR_MAX) && UINTPTR_MAX > 0xFFFFFFFFu
 #define W_RECIP_DIV 0
-#else
-#define W_RECIP_DIV 1
-#endif
 #endif
 
 /* An int32 value held in the machine's natural width: 64-bit hosts keep 64-bit
@@ -1361,7 +1359,7 @@ static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p)
 	return e;
 }
 
-/* pl_camera_project() for the grid's points, the same bits: on 32-bit cores
+/* pl_camera_project() for the grid's points, the same bits; with W_RECIP_DIV
 ** its three 64-bit divisions by w become one reciprocal (udiv_inv). */
 static int grid_project(const pl_camera *c, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d)
 {
