@@ -232,17 +232,6 @@ static inline int64_t pow2(unsigned s)
 	return (int64_t)1 << s;
 }
 
-/* Several quotients by one divisor: trunc(n / d) for |n| < 2^62. With
-** W_RECIP_DIV 1 the divisor's reciprocal is found once and each quotient is its
-** high product with n, corrected to the exact quotient (the same bits as the
-** division). Off by default everywhere: on the Cortex-M3 (QEMU instruction
-** counts, teapot dice 8) the reciprocal (a 64 / 64-bit division of 2^64 - 1)
-** plus about 50 instructions a quotient cost more than libgcc's division, whose
-** divisors here fit 32 bits (the hardware UDIV path). */
-#ifndef W_RECIP_DIV
-#define W_RECIP_DIV 0
-#endif
-
 /* An int32 value held in the machine's natural width: 64-bit hosts keep 64-bit
 ** operands (no sign extensions), 32-bit cores get one 32 x 32 -> 64-bit
 ** product per multiplication. The values are the same, so are the results.
@@ -259,55 +248,6 @@ typedef int32_t wnat;
 #else
 typedef int64_t wnat;
 #endif
-
-typedef struct rdiv { int64_t d; uint64_t m, inv; } rdiv;
-
-static inline void rdiv_init(rdiv *r, int64_t d)        /* d != 0 */
-{
-	r->d = d;
-	r->m = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
-	r->inv = W_RECIP_DIV ? UINT64_MAX / r->m : 0;
-}
-
-#if W_RECIP_DIV
-/* floor(a / m) and the remainder, with inv = floor((2^64 - 1) / m): the
-** estimate floor(a inv / 2^64), from 32 x 32 -> 64-bit products, is at most
-** 2 a / 2^64 + 1 below it (one step for a < 2^63). */
-static inline uint64_t udiv_inv(uint64_t a, uint64_t m, uint64_t inv, uint64_t *rem)
-{
-	uint64_t al = (uint32_t)a, ah = a >> 32, bl = (uint32_t)inv, bh = inv >> 32;
-	uint64_t lh = al * bh, hl = ah * bl;
-	uint64_t mid = ((al * bl) >> 32) + (uint32_t)lh + (uint32_t)hl;
-	uint64_t q = ah * bh + (lh >> 32) + (hl >> 32) + (mid >> 32);
-	uint64_t r = a - q * m;
-	while (r >= m) {
-		r -= m;
-		q++;
-	}
-	*rem = r;
-	return q;
-}
-#endif
-
-static inline int64_t rdiv_q(const rdiv *r, int64_t n)
-{
-#if W_RECIP_DIV
-	uint64_t a = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n, rem;
-	uint64_t q = udiv_inv(a, r->m, r->inv, &rem);
-	return (n < 0) != (r->d < 0) ? -(int64_t)q : (int64_t)q;
-#else
-	return n / r->d;
-#endif
-}
-
-/* scaled_div() by a prepared divisor: the same values. */
-static inline int64_t scaled_rdiv(int64_t a, const rdiv *d, unsigned k, int64_t lim)
-{
-	int64_t q = rdiv_q(d, a), r = a - q * d->d;
-	if (q > (lim >> k) || q < -(lim >> k))
-		return q > 0 ? lim : -lim;
-	return clamp64(q * pow2(k) + rdiv_q(d, r * pow2(k)), -lim, lim);
-}
 
 static inline int64_t floor_div(int64_t a, int64_t d)
 {
@@ -596,10 +536,8 @@ static int add_edge_h(wk *w, const wvert *a, const wvert *b, uint32_t s0, uint32
 		int64_t dn = (2 * (int64_t)r0 + 1) * (PL_Q16_ONE / 2) - (int64_t)w->naa * t->y;
 		if (w->naa == 1) {
 			/* the same quotients without the sub-row split (q = dn, r = 0) */
-			rdiv rd;
-			rdiv_init(&rd, dy);
-			e->x = sat32((int64_t)t->x + rdiv_q(&rd, dn * dxt));
-			e->dx = sat32(rdiv_q(&rd, dxt * PL_Q16_ONE));
+			e->x = sat32((int64_t)t->x + dn * dxt / dy);
+			e->dx = sat32(dxt * PL_Q16_ONE / dy);
 		} else {
 			int64_t q = dn / w->naa, r = dn % w->naa;
 			e->x = sat32((int64_t)t->x + (q * dxt + r * dxt / w->naa) / dy);
@@ -760,10 +698,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	uint32_t m;
 	unsigned s;
 	int k;
-	rdiv rd;
 	if (det == 0)
 		return 1;
-	rdiv_init(&rd, det);
 	/* v0 is in the guard band: its pixel fits 16 bits */
 	xr = (int32_t)sar64(v0->x, 16);
 	yr = (int32_t)sar64(v0->y, 16);
@@ -776,8 +712,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 		/* depth * 2^8 per pixel = (cross term / det) * 16 * 2^8 */
 		int64_t dz1 = (int64_t)v1->z - v0->z, dz2 = (int64_t)v2->z - v0->z;
 		uint64_t mz;
-		g0 = scaled_rdiv(dz1 * ey2 - dz2 * ey1, &rd, 12, (int64_t)1 << 40);
-		g1 = scaled_rdiv(dz2 * ex1 - dz1 * ex2, &rd, 12, (int64_t)1 << 40);
+		g0 = scaled_div(dz1 * ey2 - dz2 * ey1, det, 12, (int64_t)1 << 40);
+		g1 = scaled_div(dz2 * ex1 - dz1 * ex2, det, 12, (int64_t)1 << 40);
 		/* the shift that brings both into int32 (s <= 9) */
 		mz = (uint64_t)(g0 < 0 ? -g0 : g0) | (uint64_t)(g1 < 0 ? -g1 : g1);
 		s = mz <= (uint64_t)INT32_MAX ? 0u : 33u - (unsigned)__builtin_clzll(mz);
@@ -792,10 +728,8 @@ W_INLINE int planes_n(wface *f, const wvert *v0, const wvert *v1, const wvert *v
 	for (k = 0; k < na; k++) {
 		/* Q30 per pixel = (cross term / det) * 16: |a| < 2^58, so a * 16 fits */
 		int64_t d1 = (int64_t)v1->a[k] - v0->a[k], d2 = (int64_t)v2->a[k] - v0->a[k];
-		int32_t a = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d1 * ey2 - (int64_t)d2 * ey1) * 16),
-		                             -INT32_MAX, INT32_MAX);
-		int32_t b = (int32_t)clamp64(rdiv_q(&rd, ((int64_t)d2 * ex1 - (int64_t)d1 * ex2) * 16),
-		                             -INT32_MAX, INT32_MAX);
+		int32_t a = (int32_t)clamp64((d1 * ey2 - d2 * ey1) * 16 / det, -INT32_MAX, INT32_MAX);
+		int32_t b = (int32_t)clamp64((d2 * ex1 - d1 * ex2) * 16 / det, -INT32_MAX, INT32_MAX);
 		ga[2 * k] = a;
 		ga[2 * k + 1] = b;
 		m |= (uint32_t)(a < 0 ? -a : a) | (uint32_t)(b < 0 ? -b : b);
@@ -1359,45 +1293,6 @@ static pl_vec3 fast_eye(const pl_camera *c, pl_vec3 p)
 	return e;
 }
 
-/* pl_camera_project() for the grid's points, the same bits; with W_RECIP_DIV
-** its three 64-bit divisions by w become one reciprocal (udiv_inv). */
-static int grid_project(const pl_camera *c, pl_vec3 e, pl_q16 *ix, pl_q16 *iy, pl_depth *d)
-{
-#if W_RECIP_DIV
-	const int64_t guard = (int64_t)PL_GUARD_PIXELS * PL_Q16_ONE;
-	int64_t w = -(int64_t)e.z, x, y;
-	int64_t nx = (int64_t)c->focal * e.x, ny = (int64_t)c->focal * e.y;
-	uint64_t uw, inv, q, r, ux, uy;
-	if (w <= c->znear || w >= c->zfar)
-		return pl_camera_project(c, e, ix, iy, d);   /* the edge cases, as there */
-	uw = (uint64_t)w;
-	inv = UINT64_MAX / uw;
-	/* pl_div64_round: halves away from zero */
-	ux = nx < 0 ? (uint64_t)0 - (uint64_t)nx : (uint64_t)nx;
-	q = udiv_inv(ux, uw, inv, &r);
-	q += r >= uw - r;
-	x = c->cx + (nx < 0 ? -(int64_t)q : (int64_t)q);
-	uy = ny < 0 ? (uint64_t)0 - (uint64_t)ny : (uint64_t)ny;
-	q = udiv_inv(uy, uw, inv, &r);
-	q += r >= uw - r;
-	y = c->cy - (ny < 0 ? -(int64_t)q : (int64_t)q);
-	if (x < -guard || x > guard || y < -guard || y > guard)
-		return pl_camera_project(c, e, ix, iy, d);
-	*ix = (pl_q16)x;
-	*iy = (pl_q16)y;
-	/* depth64(): depth_a - round(depth_b / w), half up */
-	q = udiv_inv((uint64_t)c->depth_b, uw, inv, &r);
-	q += r >= uw - r;
-	{
-		int64_t dd = c->depth_a - (int64_t)q;
-		*d = dd < 0 ? 0 : dd > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : (pl_depth)dd;
-	}
-	return 0;
-#else
-	return pl_camera_project(c, e, ix, iy, d);
-#endif
-}
-
 /* Image y of an eye-space point (Q16); 1 when it is not projectable. */
 static int fast_y(const pl_camera *c, pl_vec3 e, pl_q16 *y)
 {
@@ -1539,7 +1434,7 @@ static int eval_line_p(wk *w, const wpatch *ps, uint32_t k, void *out, int posit
 		} else {
 			lvert *v = (lvert *)out + m;
 			int32_t at[3];
-			if (grid_project(cam, e, &v->x, &v->y, &v->z))
+			if (pl_camera_project(cam, e, &v->x, &v->y, &v->z))
 				return 1;
 			vert_attrs(w, &fi, e, nrm, st, at);
 			v->pk = pack_attrs(attr_kind(fi.mode, 1), at);
