@@ -6,17 +6,21 @@
 ** shaded at its corners and split into a fan of triangles; a patch is diced
 ** as the scan reaches its cells (below). Each triangle becomes a face record
 ** (plane equations of depth and of the shading attribute) and up to three edge
-** records; edges wait in a heap until their first row, then live in the active
-** edge list (AEL) ordered in x, updated incrementally each row (x += dx) and
-** kept sorted by an insertion sort, which costs one compare per edge when the
-** order did not change (coherence).
+** records; edges wait in the bucket of the first row the pass reaches them in,
+** then live in the active edge list (AEL) ordered in x, updated incrementally
+** each row (x += dx) and kept sorted by insertion as the walk writes the next
+** row's AEL, which costs one compare per edge when the order did not change
+** (coherence).
 **
 ** Y scan: walking the AEL from left to right, each edge crossing turns the faces
 ** on its sides on or off; between two crossings the set of faces present is
 ** constant, and the span is given to the face nearest there by the plane
 ** equations. Depth is affine along a row, so a face nearest at both ends of a
-** span is nearest throughout; otherwise the span splits at the exact pixel where
-** the two planes cross (penetrating faces need nothing upstream).
+** span is nearest throughout (one or two faces, the usual case, are resolved in
+** the walk itself); otherwise the span splits at the exact pixel where the two
+** planes cross (penetrating faces need nothing upstream). Flat and Gouraud
+** pieces go to the pipeline as a colour and its step (pl_line_rgb), packed
+** straight into the output line when the pipeline grants PL_M_DIRECT.
 **
 ** Scan-line coherence: when no edge entered or left the AEL and the x order did
 ** not change since the last row of the pass, each span keeps last row's face as
@@ -46,6 +50,7 @@
 ** sharing a border compute the same bits (no cracks).
 **
 ** Memory (all from the arena): the y order (2 bytes per primitive + 2 per row),
+** the pending edges' buckets (2 bytes per sub-row),
 ** corner normals for meshes without normals (12 bytes a corner), and the active
 ** set in a pool: 32 bytes a face, 16 an edge, a patch's cell list (2 bytes a
 ** cell, 4 when its rows spread; room for all n^2) and its live grid lines (16 bytes a point and 4 for
