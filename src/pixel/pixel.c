@@ -592,7 +592,7 @@ void pl_pixel_pack_span(pl_format f, pl_dither d, int32_t y, int32_t x0, int32_t
 	int64_t v[3], last = (int64_t)n - 1;
 	uint32_t u[3];
 	int32_t ds[3];
-	int k, in = 1;
+	int k, in;
 	if (n <= 0 || !fmt_ok(f))
 		return;
 	PL_ASSERT(line && x0 >= 0 && pl_pixel_span_ok(f, d));
@@ -600,11 +600,14 @@ void pl_pixel_pack_span(pl_format f, pl_dither d, int32_t y, int32_t x0, int32_t
 	tr = fmt_bpp[f] < 24 && (d == PL_DITHER_ORDERED || d == PL_DITHER_DEFAULT) ?
 	     bayer_t[(uint32_t)y & 7u] : none_t;
 	/* (unsigned: one compare for both bounds) */
-	for (k = 0; k < 3; k++) {
-		int64_t e = c[k] + (int64_t)dc[k] * last;
-		in &= ((uint64_t)c[k] <= (uint64_t)one) & ((uint64_t)e <= (uint64_t)one);
-		u[k] = (uint32_t)c[k];
-	}
+	in = ((uint64_t)c[0] <= (uint64_t)one) & ((uint64_t)c[1] <= (uint64_t)one) &
+	     ((uint64_t)c[2] <= (uint64_t)one) &
+	     ((uint64_t)(c[0] + (int64_t)dc[0] * last) <= (uint64_t)one) &
+	     ((uint64_t)(c[1] + (int64_t)dc[1] * last) <= (uint64_t)one) &
+	     ((uint64_t)(c[2] + (int64_t)dc[2] * last) <= (uint64_t)one);
+	u[0] = (uint32_t)c[0];
+	u[1] = (uint32_t)c[1];
+	u[2] = (uint32_t)c[2];
 	if (in) {
 		/* affine and in range at both ends: in range at every pixel */
 		span_run(f, tr, x0, n, u, dc, line);
