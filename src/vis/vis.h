@@ -180,7 +180,9 @@ typedef int (*pl_yscan_rows_fn)(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 typedef struct pl_yscan {
 	uint32_t n;              /* primitives that reach the image (entries of order) */
 	uint16_t *order;         /* primitive numbers sorted by first row */
-	uint16_t *start;         /* height + 1 entries: start[r] = #primitives with y0 < r */
+	uint16_t *start;         /* height + 1 entries: start[r] = #primitives with y0 < r;
+	                            NULL when there are fewer primitives than rows: */
+	uint16_t *y0;            /* then the first row of each entry of order (rising) */
 	int32_t height;
 	int npasses;             /* 1 (raster) or 2 (interlaced) */
 	int32_t first, step;     /* rows of the current pass: first, first + step, ... */
@@ -189,7 +191,8 @@ typedef struct pl_yscan {
 } pl_yscan;
 
 /* Sorts nprim primitives (<= 65535) by their first row. Allocates order and start
-** from the arena (kept until the arena is released). Returns 0, PL_ERR_NOMEM,
+** (or, with fewer primitives than rows, order and y0: 4 bytes a primitive instead
+** of 2 + 2 a row) from the arena (kept until the arena is released). Returns 0, PL_ERR_NOMEM,
 ** PL_ERR_ARG (too many primitives) or the callback's error. */
 int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn rows,
                   void *ctx);

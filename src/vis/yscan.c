@@ -20,8 +20,9 @@ static int clipped_rows(pl_yscan_rows_fn rows, void *ctx, uint32_t k, int32_t h,
 
 size_t pl_yscan_bytes(const pl_frame *fr, uint32_t nprim)
 {
-	return (size_t)nprim * sizeof(uint16_t) + ((size_t)fr->height + 1) * sizeof(uint16_t) +
-	       2 * PL_ARENA_ALIGN;
+	/* order, y0 and, while sorting, start */
+	return 2 * (size_t)nprim * sizeof(uint16_t) + ((size_t)fr->height + 1) * sizeof(uint16_t) +
+	       3 * PL_ARENA_ALIGN;
 }
 
 int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn rows,
@@ -29,13 +30,19 @@ int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn r
 {
 	int32_t h = fr->height, r, y0, y1;
 	uint32_t k, n = 0;
-	int err = 0;
+	int err = 0, compact = nprim < (uint32_t)h + 1;
+	size_t mark;
 	memset(ys, 0, sizeof *ys);
 	if (nprim > 65535)
 		return PL_ERR_ARG;
 	ys->height = h;
 	ys->porder = fr->port->order;
 	ys->npasses = ys->porder == PL_ORDER_RASTER || h < 2 ? 1 : 2;
+	/* compact: order and y0 below the start table, which goes when sorted */
+	if (compact && (!(ys->order = pl_arena_array(fr->arena, nprim ? nprim : 1, sizeof *ys->order)) ||
+	                !(ys->y0 = pl_arena_array(fr->arena, nprim ? nprim : 1, sizeof *ys->y0))))
+		return PL_ERR_NOMEM;
+	mark = pl_arena_mark(fr->arena);
 	ys->start = pl_arena_array(fr->arena, (size_t)h + 1, sizeof *ys->start);
 	if (!ys->start)
 		return PL_ERR_NOMEM;
@@ -50,8 +57,7 @@ int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn r
 			return err;
 	}
 	ys->n = n;
-	ys->order = pl_arena_array(fr->arena, n ? n : 1, sizeof *ys->order);
-	if (!ys->order)
+	if (!compact && !(ys->order = pl_arena_array(fr->arena, n ? n : 1, sizeof *ys->order)))
 		return PL_ERR_NOMEM;
 	for (r = 0; r < h; r++)
 		ys->start[r + 1] = (uint16_t)(ys->start[r + 1] + ys->start[r]);
@@ -66,6 +72,14 @@ int pl_yscan_init(pl_yscan *ys, pl_frame *fr, uint32_t nprim, pl_yscan_rows_fn r
 	for (r = h; r > 0; r--)
 		ys->start[r] = ys->start[r - 1];
 	ys->start[0] = 0;
+	if (compact) {
+		/* bucket r is order[start[r] .. start[r + 1]) */
+		for (r = 0; r < h; r++)
+			for (k = ys->start[r]; k < ys->start[r + 1]; k++)
+				ys->y0[k] = (uint16_t)r;
+		ys->start = NULL;
+		pl_arena_release(fr->arena, mark);
+	}
 	pl_yscan_pass(ys, 0);
 	return 0;
 }
@@ -87,10 +101,16 @@ void pl_yscan_pass(pl_yscan *ys, int p)
 void pl_yscan_entering(pl_yscan *ys, int32_t y, uint32_t *a, uint32_t *b)
 {
 	uint32_t end;
-	if (y < 0)
+	if (y < 0) {
 		end = 0;
-	else
-		end = y >= ys->height ? ys->n : ys->start[y + 1];
+	} else if (y >= ys->height) {
+		end = ys->n;
+	} else if (ys->start) {
+		end = ys->start[y + 1];
+	} else {
+		for (end = ys->next; end < ys->n && ys->y0[end] <= y; end++)
+			;
+	}
 	*a = ys->next;
 	*b = end > ys->next ? end : ys->next;
 	ys->next = *b;
