@@ -156,7 +156,7 @@ build_image() {
 	m3)   cc="$CROSS_M3 $(m3defs "$method")"; lib=$BUILD/$(m3lib "$method")/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
 	m4)   cc="$CROSS_M4 -DFW_CPU_M4"; lib=$BUILD/cross-arm/libpatchline.a; board="arm/startup.c arm/mps2.c sink_semihost.c"; ld="-T $F/arm/mps2.ld -L$F/arm" ;;
 	rv32) cc=$CROSS_RV; lib=$BUILD/cross-fwrv32/libpatchline.a; board="rv32/virt.c rv32/start.S sink_semihost.c"; ld="-T $F/rv32/virt.ld" ;;
-	oled) cc=$CROSS_M3; lib=$BUILD/cross-m3/libpatchline.a; board="arm/startup.c arm/lm3s.c arm/sink_ssd0323.c"; ld="-T $F/arm/lm3s6965.ld -L$F/arm" ;;
+	oled) cc="$CROSS_M3 $(m3defs "$method")"; lib=$BUILD/$(m3lib "$method")/libpatchline.a; board="arm/startup.c arm/lm3s.c arm/sink_ssd0323.c"; ld="-T $F/arm/lm3s6965.ld -L$F/arm" ;;
 	esac
 	h=$(hdr "$method" $iw $ih "$ifmt") || { echo "scene2c failed" >> "$dir/build.log"; return 1; }
 	cp "$h" "$dir/fw_scene.h"
