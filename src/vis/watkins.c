@@ -2308,16 +2308,23 @@ static inline int present_add(wk *w, uint32_t fh)
 	return 0;
 }
 
-/* Removes one copy of fh from the present faces; 0 when it was not there. */
-static inline int present_remove(wk *w, uint32_t fh)
+/* Removes one copy of v from the n entries of a (order not kept); 0 when it
+** was not there. */
+static inline int take_u16(uint16_t *a, uint32_t *n, uint32_t v)
 {
 	uint32_t i;
-	for (i = w->npres; i-- > 0;)
-		if (w->pres[i] == fh) {
-			w->pres[i] = w->pres[--w->npres];
+	for (i = *n; i-- > 0;)
+		if (a[i] == v) {
+			a[i] = a[--*n];
 			return 1;
 		}
 	return 0;
+}
+
+/* Removes one copy of fh from the present faces; 0 when it was not there. */
+static inline int present_remove(wk *w, uint32_t fh)
+{
+	return take_u16(w->pres, &w->npres, fh);
 }
 
 /* ---- antialiasing: sub-rows with exact horizontal coverage -------------- */
@@ -2760,13 +2767,7 @@ static int ael_step(wk *w, int32_t next)
 ** the set is always that of the counts (present while on - off >= 1). */
 static inline int face_on(wk *w, uint32_t fh)
 {
-	uint32_t i;
-	for (i = w->neo; i-- > 0;)
-		if (w->eo[i] == fh) {
-			w->eo[i] = w->eo[--w->neo];
-			return 0;
-		}
-	return present_add(w, fh);
+	return take_u16(w->eo, &w->neo, fh) ? 0 : present_add(w, fh);
 }
 
 static inline int face_off(wk *w, uint32_t fh)
