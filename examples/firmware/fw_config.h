@@ -18,6 +18,9 @@
 ** this, 224 + 280 + ... bytes of stack less than with 8; more lights in a frame
 ** give PL_ERR_ARG */
 #define PL_MAX_LIGHTS 1
+/* the default light is directional and the frames cast no shadows: the
+** shading that needs a fragment's eye-space position stays out */
+#define PL_WITH_POINT_LIGHTS 0
 /* one sample a pixel, opaque materials */
 #define PL_WITH_AA 0
 #define PL_WITH_TRANSPARENCY 0

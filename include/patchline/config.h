@@ -88,6 +88,14 @@
 #define PL_WITH_PATCH_METHOD_MESHES PL_WITH_MESHES
 #endif
 
+/* Point lights and shadows (opts->shadows): the shading of a fragment that needs
+** its eye-space position; 0: directional lights only (a point light or a shadow
+** hook: PL_ERR_UNSUPPORTED), and the patch methods always take their fast
+** directional shading, so the position code is left out. */
+#ifndef PL_WITH_POINT_LIGHTS
+#define PL_WITH_POINT_LIGHTS 1
+#endif
+
 /* The opaque flat and Gouraud spans of PL_M_DIRECT methods (Watkins) packed
 ** straight into the output line, without the colour line; 0: through the colour
 ** line (the same bytes, 8 more bytes a pixel of arena), for images of other

@@ -324,7 +324,7 @@ static void shade30(const pl_frame *fr, const pl_material *m, pl_nvec3 *n, int32
 		n->y = -n->y;
 		n->z = -n->z;
 	}
-	if (fr->shadow.vis) {
+	if (PL_WITH_POINT_LIGHTS && fr->shadow.vis) {
 		/* shadows: the visible point, and which lights it sees */
 		pl_q30 vis[PL_MAX_LIGHTS];
 		p = frag_pos(fr, x, y, d);
@@ -332,7 +332,7 @@ static void shade30(const pl_frame *fr, const pl_material *m, pl_nvec3 *n, int32
 		pl_shade_point_lit(&fr->shader, m, *n, v, p, vis, out);
 		return;
 	}
-	if (has_point_light(&fr->shader))
+	if (PL_WITH_POINT_LIGHTS && has_point_light(&fr->shader))
 		p = frag_pos(fr, x, y, d);
 	pl_shade_point(&fr->shader, m, *n, v, p, out);
 }

@@ -176,6 +176,12 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	for (k = 0; !PL_WITH_TRANSPARENCY && k < scene->nmat; k++)
 		if (scene->mat[k].transmit > 0)
 			return PL_ERR_UNSUPPORTED;
+	/* directional lights only: nothing shades with a fragment's position */
+	if (!PL_WITH_POINT_LIGHTS && o->shadows)
+		return PL_ERR_UNSUPPORTED;
+	for (k = 0; !PL_WITH_POINT_LIGHTS && k < o->lighting.n && k < PL_MAX_LIGHTS; k++)
+		if (o->lighting.light[k].kind != PL_LIGHT_DIR)
+			return PL_ERR_UNSUPPORTED;
 	return 0;
 }
 

@@ -87,7 +87,7 @@ void pl_shade_point_lit(const pl_shader *sh, const pl_material *m, pl_nvec3 n, p
 		int32_t cos_t, cos_b, spec = 0;
 		if (sh->kind[i] == PL_LIGHT_DIR) {
 			l = sh->dir[i];
-		} else if (pl_vec3_unit(pl_vec3_sub(sh->pos[i], p), &l)) {
+		} else if (!PL_WITH_POINT_LIGHTS || pl_vec3_unit(pl_vec3_sub(sh->pos[i], p), &l)) {
 			continue;
 		}
 		if (light_vis && light_vis[i] <= 0)

@@ -109,13 +109,13 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 	int64_t amb[3] = { 0, 0, 0 };
 	if (!fl)
 		return;
-	if (fr->ana || fr->shadow.vis) {
+	if (fr->ana || (PL_WITH_POINT_LIGHTS && fr->shadow.vis)) {
 		if (all)
 			shade_slow(fr, fl, y);
 		return;
 	}
 	for (i = 0; i < sh->n; i++) {
-		if (sh->kind[i] != PL_LIGHT_DIR) {
+		if (PL_WITH_POINT_LIGHTS && sh->kind[i] != PL_LIGHT_DIR) {
 			/* point lights: the pipeline's shading */
 			if (all)
 				shade_slow(fr, fl, y);

@@ -47,6 +47,25 @@ static int render_lights(const pl_scene *s, unsigned n, const pl_method *m)
 	return pl_render(s, &v, &o, &port, &a, NULL);
 }
 
+/* the default light made a point light (PL_WITH_POINT_LIGHTS 0 here) */
+static int render_point(const pl_scene *s, const pl_method *m)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	pl_mem mem;
+	pl_arena a;
+	pl_view_fit(&v, s, 320, 240);
+	pl_render_opts_default(&o);
+	o.method = m;
+	pl_lighting_default(&o.lighting, pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)));
+	o.lighting.light[0].kind = PL_LIGHT_POINT;
+	o.lighting.light[0].v = pl_vec3_make(PL_Q16(4), PL_Q16(-8), PL_Q16(8));
+	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
+	pl_arena_init(&a, work, sizeof work);
+	return pl_render(s, &v, &o, &port, &a, NULL);
+}
+
 static int render_aa(const pl_scene *s, uint32_t aa, const pl_method *m)
 {
 	pl_view v;
@@ -124,6 +143,10 @@ int main(void)
 	expect("teapot, hybrid, one light (kept)", render_lights(&fw_scene, 1, &pl_method_hybrid), 0);
 	expect("teapot, hybrid, two lights (PL_MAX_LIGHTS 1)", render_lights(&fw_scene, 2, &pl_method_hybrid),
 	       PL_ERR_ARG);
+	expect("teapot, hybrid, point light (left out)", render_point(&fw_scene, &pl_method_hybrid),
+	       PL_ERR_UNSUPPORTED);
+	expect("teapot, watkins, point light (left out)", render_point(&fw_scene, &pl_method_watkins),
+	       PL_ERR_UNSUPPORTED);
 	printf("%d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
