@@ -21,6 +21,8 @@
 /* the default light is directional and the frames cast no shadows: the
 ** shading that needs a fragment's eye-space position stays out */
 #define PL_WITH_POINT_LIGHTS 0
+/* no (s, t) per pixel: no aux (s, t), no surface analysis */
+#define PL_WITH_ST 0
 /* one sample a pixel, opaque materials */
 #define PL_WITH_AA 0
 #define PL_WITH_TRANSPARENCY 0

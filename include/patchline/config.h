@@ -96,6 +96,13 @@
 #define PL_WITH_POINT_LIGHTS 1
 #endif
 
+/* (s, t) per pixel: opts->need_st (aux) and surface analysis (opts->analysis),
+** which shades from it; 0: asking for either is PL_ERR_UNSUPPORTED, and the
+** pipeline and the patch methods carry no (s, t). */
+#ifndef PL_WITH_ST
+#define PL_WITH_ST 1
+#endif
+
 /* The opaque flat and Gouraud spans of PL_M_DIRECT methods (Watkins) packed
 ** straight into the output line, without the colour line; 0: through the colour
 ** line (the same bytes, 8 more bytes a pixel of arena), for images of other

@@ -69,7 +69,7 @@ void pl_fragline_clear(pl_fragline *fl, int32_t width)
 
 unsigned pl_fragline_fields(const pl_frame *fr)
 {
-	unsigned f = fr->keep_st ? PL_FL_ST : 0u;
+	unsigned f = (PL_WITH_ST && fr->keep_st) ? PL_FL_ST : 0u;
 	const pl_scene *sc = fr->scene;
 	uint32_t k;
 	if (!fr->method || !(fr->method->flags & PL_M_NORMALS) || !sc ||
@@ -371,7 +371,7 @@ static void shade_resolved(pl_frame *fr)
 		                                                            fr->pipe.frags_lit))
 			continue;   /* empty, or put DIRECT: its colour is in acc already (a
 			               line without lit: what is covered before the shading) */
-		if (fr->ana && fl->st &&
+		if ((PL_WITH_ST && fr->ana) && fl->st &&
 		    pl_ana_shade(fr, id, fl->st + 2 * x, x, fl->depth[x], fl->nrm + 3 * x, NULL, c)) {
 			if (fr->pipe.cov)
 				fr->pipe.cov[x] = PL_C_ONE;
@@ -477,7 +477,7 @@ static inline void put_frag(const pl_frame *fr, pl_fragline *fl, const pl_span *
 		fl->nrm[3 * x + 1] = to_q15(n->y);
 		fl->nrm[3 * x + 2] = to_q15(n->z);
 	}
-	if (fl->st && fr->keep_st)
+	if (fl->st && (PL_WITH_ST && fr->keep_st))
 		span_st(sp, i, fl->st + 2 * x);
 }
 
@@ -487,7 +487,7 @@ static int span_colour(const pl_frame *fr, const pl_span *sp, int32_t x, int32_t
                        pl_depth z, pl_nvec3 *n, pl_c15 c[3])
 {
 	int has_n = ((sp->interp | sp->array) & PL_SPAN_NRM) != 0;
-	if (fr->ana && ((sp->interp | sp->array) & PL_SPAN_ST)) {
+	if ((PL_WITH_ST && fr->ana) && ((sp->interp | sp->array) & PL_SPAN_ST)) {
 		/* a patch under surface analysis: the span's normal only for aux */
 		pl_q30 st[2];
 		int keep_n = has_n && fr->pipe.frags;
@@ -731,7 +731,7 @@ int pl_line_end(pl_frame *fr)
 	}
 	if (fr->stats)
 		fr->stats->covered += covered;
-	if (fr->ana)
+	if (PL_WITH_ST && fr->ana)
 		pl_ana_line_end(fr);    /* the analysis legend, over the composed row */
 	out = fr->pipe.out[fr->pipe.out_i];
 	if (fr->pipe.nout == 2) {
@@ -773,8 +773,8 @@ send:
 		al.id = fl->id;
 		al.nrm = fl->nrm;
 		al.depth = fl->depth;
-		al.st = fr->keep_st ? fl->st : NULL;
-		al.value = fr->ana ? pl_ana_values(fr) : NULL;
+		al.st = (PL_WITH_ST && fr->keep_st) ? fl->st : NULL;
+		al.value = (PL_WITH_ST && fr->ana) ? pl_ana_values(fr) : NULL;
 		fr->opts->aux(fr->opts->aux_ctx, y, &al);
 	}
 	fr->pipe.emitted++;

@@ -176,6 +176,9 @@ static int check_args(const pl_scene *scene, const pl_view *view, const pl_rende
 	for (k = 0; !PL_WITH_TRANSPARENCY && k < scene->nmat; k++)
 		if (scene->mat[k].transmit > 0)
 			return PL_ERR_UNSUPPORTED;
+	/* no (s, t) per pixel: neither aux (s, t) nor the analysis that needs it */
+	if (!PL_WITH_ST && (o->need_st || (o->analysis && o->analysis->mode != PL_ANALYSIS_OFF)))
+		return PL_ERR_UNSUPPORTED;
 	/* directional lights only: nothing shades with a fragment's position */
 	if (!PL_WITH_POINT_LIGHTS && o->shadows)
 		return PL_ERR_UNSUPPORTED;

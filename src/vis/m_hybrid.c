@@ -506,7 +506,7 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 		safe &= blend_setup(a->n[k], b->n[k], sgn * a->n1[k], sgn * b->n1[k], a->n2[k], b->n2[k], L, order, FB, an[k]);
 	safe &= blend_setup(pl_fsar(a->z, 16), pl_fsar(b->z, 16), sgn * pl_fsar(a->z1, 16), sgn * pl_fsar(b->z1, 16),
 	            pl_fsar(a->z2, 16), pl_fsar(b->z2, 16), L, order > 3 ? 3 : order, FBZ, az);
-	if (ps->need_st) {
+	if (PL_WITH_ST && ps->need_st) {
 		blend_setup(a->u, b->u, sgn * a->u1, sgn * b->u1, a->u2, b->u2, L, order, FB, as[0]);
 		blend_setup(a->v, b->v, sgn * a->v1, sgn * b->v1, a->v2, b->v2, L, order, FB, as[1]);
 	}
@@ -541,7 +541,7 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 		face = ps_abs64(fa) > ps_abs64(fb) ? (fa > 0) - (fa < 0) : (fb > 0) - (fb < 0);
 	}
 #ifndef PS_EVIDENCE
-	if (safe && no == 5 && !face && !ps->need_st) {
+	if (safe && no == 5 && !face && !(PL_WITH_ST && ps->need_st)) {
 		/* the common case, hybrid's quintic: the difference tables stepped by
 		** plain additions (blend_setup proved them safe), one Newton step of
 		** 1 / sqrt for the length, the fragment appended to the chunk */
@@ -638,7 +638,7 @@ static void emit_blend(psurf *ps, const ps_piece *pc, const endd *a, const endd 
 			int64_t zz = pl_fsar(az[0], FBZ);
 			z = (pl_depth)(zz < 0 ? 0 : zz > (int64_t)PL_DEPTH_FAR ? PL_DEPTH_FAR : zz);
 		}
-		if (ps->need_st) {
+		if (PL_WITH_ST && ps->need_st) {
 			int64_t uu = pl_fsar(as[0][0], FB), vv = pl_fsar(as[1][0], FB);
 			u = (pl_q30)(uu < 0 ? 0 : uu > PL_Q30_ONE ? PL_Q30_ONE : uu);
 			v = (pl_q30)(vv < 0 ? 0 : vv > PL_Q30_ONE ? PL_Q30_ONE : vv);

@@ -45,7 +45,7 @@ static int prim_rows(void *ctx, uint32_t k, int32_t *y0, int32_t *y1)
 static size_t chunk_bytes(const pl_frame *fr)
 {
 	size_t per = sizeof(pl_depth) + 3 * sizeof(pl_q30);
-	if (fr->keep_st)
+	if (PL_WITH_ST && fr->keep_st)
 		per += 2 * sizeof(pl_q30);
 	if (pl_fragline_fields(fr) & PL_FL_RGB)
 		per += 3 * sizeof(pl_c15);
@@ -116,7 +116,7 @@ static void aa_flush(psurf *ps)
 					fl->rgb[3 * x + k] = ps->crgb[3 * i + k];
 			if (fl->st)
 				for (k = 0; k < 2; k++)
-					fl->st[2 * x + k] = ps->need_st ? ps->cst[2 * i + k] : 0;
+					fl->st[2 * x + k] = (PL_WITH_ST && ps->need_st) ? ps->cst[2 * i + k] : 0;
 		} else {
 			/* alpha = 1 - transmission (Q15) */
 			pl_c15 t[3];
@@ -153,7 +153,7 @@ void ps_flush(psurf *ps)
 				ps->cnrm[3 * i + k] = ps->cnrm[3 * j + k];
 				ps->cnrm[3 * j + k] = t;
 			}
-			for (k = 0; k < 2 && ps->need_st; k++) {
+			for (k = 0; k < 2 && (PL_WITH_ST && ps->need_st); k++) {
 				pl_q30 t = ps->cst[2 * i + k];
 				ps->cst[2 * i + k] = ps->cst[2 * j + k];
 				ps->cst[2 * j + k] = t;
@@ -177,7 +177,7 @@ void ps_flush(psurf *ps)
 	sp.x1 = ps->cx0 + n;
 	sp.id = ps->cid;
 	sp.mat = &ps->fr->scene->mat[ps->cmat];
-	sp.array = PL_SPAN_Z | PL_SPAN_NRM | (ps->need_st ? PL_SPAN_ST : 0u) | (ps->crgb_on ? PL_SPAN_RGB : 0u);
+	sp.array = PL_SPAN_Z | PL_SPAN_NRM | ((PL_WITH_ST && ps->need_st) ? PL_SPAN_ST : 0u) | (ps->crgb_on ? PL_SPAN_RGB : 0u);
 	sp.za = ps->cz;
 	sp.na = ps->cnrm;
 	sp.sta = ps->cst;
@@ -219,7 +219,7 @@ static void frag(psurf *ps, const ps_piece *pc, uint32_t id, uint16_t mat, int32
 	ps->cnrm[3 * i] = n[0];
 	ps->cnrm[3 * i + 1] = n[1];
 	ps->cnrm[3 * i + 2] = n[2];
-	if (ps->need_st) {
+	if (PL_WITH_ST && ps->need_st) {
 		if (pc) {
 			ps_patch_st(pc, u, v, &ps->cst[2 * i], &ps->cst[2 * i + 1]);
 		} else {
@@ -493,7 +493,7 @@ int ps_render(pl_frame *fr, const ps_xmethod *xm, void *mctx)
 	ps.fr = fr;
 	ps.xm = xm;
 	ps.mctx = mctx;
-	ps.need_st = fr->keep_st;
+	ps.need_st = PL_WITH_ST && fr->keep_st;
 	ps.naa = aa_rows(fr);
 	ps.row = 0;
 	ps.near_q32 = (int64_t)fr->cam.znear * PL_Q16_ONE;

@@ -109,7 +109,7 @@ void ps_shade_fl(pl_frame *fr, pl_fragline *fl, int32_t y, int all)
 	int64_t amb[3] = { 0, 0, 0 };
 	if (!fl)
 		return;
-	if (fr->ana || (PL_WITH_POINT_LIGHTS && fr->shadow.vis)) {
+	if ((PL_WITH_ST && fr->ana) || (PL_WITH_POINT_LIGHTS && fr->shadow.vis)) {
 		if (all)
 			shade_slow(fr, fl, y);
 		return;

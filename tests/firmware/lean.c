@@ -66,6 +66,23 @@ static int render_point(const pl_scene *s, const pl_method *m)
 	return pl_render(s, &v, &o, &port, &a, NULL);
 }
 
+/* (s, t) per pixel asked for (PL_WITH_ST 0 here) */
+static int render_st(const pl_scene *s, const pl_method *m)
+{
+	pl_view v;
+	pl_render_opts o;
+	pl_port port;
+	pl_mem mem;
+	pl_arena a;
+	pl_view_fit(&v, s, 320, 240);
+	pl_render_opts_default(&o);
+	o.method = m;
+	o.need_st = 1;
+	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
+	pl_arena_init(&a, work, sizeof work);
+	return pl_render(s, &v, &o, &port, &a, NULL);
+}
+
 static int render_aa(const pl_scene *s, uint32_t aa, const pl_method *m)
 {
 	pl_view v;
@@ -146,6 +163,8 @@ int main(void)
 	expect("teapot, hybrid, point light (left out)", render_point(&fw_scene, &pl_method_hybrid),
 	       PL_ERR_UNSUPPORTED);
 	expect("teapot, watkins, point light (left out)", render_point(&fw_scene, &pl_method_watkins),
+	       PL_ERR_UNSUPPORTED);
+	expect("teapot, hybrid, (s, t) per pixel (left out)", render_st(&fw_scene, &pl_method_hybrid),
 	       PL_ERR_UNSUPPORTED);
 	printf("%d passed, %d failed\n", passed, failed);
 	return failed != 0;
