@@ -256,7 +256,7 @@ static inline void ps_frag_next(psurf *ps, const ps_piece *pc, int32_t x, pl_dep
                                 pl_q30 u, pl_q30 v)
 {
 	int32_t i = ps->cn;
-	if (i > 1 && i < PS_CHUNK && ps->cpc == pc && !ps->crgb_on && !ps->need_st &&
+	if (i > 1 && i < PS_CHUNK && ps->cpc == pc && !ps->crgb_on && !(PL_WITH_ST && ps->need_st) &&
 	    x == ps->cx0 + (ps->cdir > 0 ? i : -i) && (uint32_t)x < (uint32_t)ps->fr->width) {
 		ps->cn = i + 1;
 		ps->cz[i] = z;
