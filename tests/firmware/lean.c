@@ -12,91 +12,74 @@ static unsigned char work[2 << 20];
 static uint8_t fb[240][320 * 4];
 static int passed, failed;
 
-static int render(const pl_scene *s, pl_format f, pl_dither d, const pl_method *m)
+/* The default options with method m. */
+static pl_render_opts opts_for(const pl_method *m)
+{
+	pl_render_opts o;
+	pl_render_opts_default(&o);
+	o.method = m;
+	return o;
+}
+
+/* The default light, to change (one slot: PL_MAX_LIGHTS is 1 here). */
+static void light_default(pl_render_opts *o)
+{
+	pl_lighting_default(&o->lighting, pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)));
+}
+
+/* s at 320x240 in format f into the memory port, with options o. */
+static int render_with(const pl_scene *s, pl_format f, const pl_render_opts *o)
 {
 	pl_view v;
-	pl_render_opts o;
 	pl_port port;
 	pl_mem mem;
 	pl_arena a;
 	pl_view_fit(&v, s, 320, 240);
-	pl_render_opts_default(&o);
-	o.method = m;
-	o.dither = d;
 	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, f, PL_ORDER_RASTER, &port);
 	pl_arena_init(&a, work, sizeof work);
-	return pl_render(s, &v, &o, &port, &a, NULL);
+	return pl_render(s, &v, o, &port, &a, NULL);
+}
+
+static int render(const pl_scene *s, pl_format f, pl_dither d, const pl_method *m)
+{
+	pl_render_opts o = opts_for(m);
+	o.dither = d;
+	return render_with(s, f, &o);
 }
 
 /* n lights asked for (PL_MAX_LIGHTS is 1 here: the lighting has one slot, the
 ** default light's) */
 static int render_lights(const pl_scene *s, unsigned n, const pl_method *m)
 {
-	pl_view v;
-	pl_render_opts o;
-	pl_port port;
-	pl_mem mem;
-	pl_arena a;
-	pl_view_fit(&v, s, 320, 240);
-	pl_render_opts_default(&o);
-	o.method = m;
-	pl_lighting_default(&o.lighting, pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)));
+	pl_render_opts o = opts_for(m);
+	light_default(&o);
 	o.lighting.n = n;
-	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
-	pl_arena_init(&a, work, sizeof work);
-	return pl_render(s, &v, &o, &port, &a, NULL);
+	return render_with(s, PL_FMT_RGB565, &o);
 }
 
 /* the default light made a point light (PL_WITH_POINT_LIGHTS 0 here) */
 static int render_point(const pl_scene *s, const pl_method *m)
 {
-	pl_view v;
-	pl_render_opts o;
-	pl_port port;
-	pl_mem mem;
-	pl_arena a;
-	pl_view_fit(&v, s, 320, 240);
-	pl_render_opts_default(&o);
-	o.method = m;
-	pl_lighting_default(&o.lighting, pl_vec3_make(PL_Q16(1), PL_Q16(-2), PL_Q16(2)));
+	pl_render_opts o = opts_for(m);
+	light_default(&o);
 	o.lighting.light[0].kind = PL_LIGHT_POINT;
 	o.lighting.light[0].v = pl_vec3_make(PL_Q16(4), PL_Q16(-8), PL_Q16(8));
-	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
-	pl_arena_init(&a, work, sizeof work);
-	return pl_render(s, &v, &o, &port, &a, NULL);
+	return render_with(s, PL_FMT_RGB565, &o);
 }
 
 /* (s, t) per pixel asked for (PL_WITH_ST 0 here) */
 static int render_st(const pl_scene *s, const pl_method *m)
 {
-	pl_view v;
-	pl_render_opts o;
-	pl_port port;
-	pl_mem mem;
-	pl_arena a;
-	pl_view_fit(&v, s, 320, 240);
-	pl_render_opts_default(&o);
-	o.method = m;
+	pl_render_opts o = opts_for(m);
 	o.need_st = 1;
-	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
-	pl_arena_init(&a, work, sizeof work);
-	return pl_render(s, &v, &o, &port, &a, NULL);
+	return render_with(s, PL_FMT_RGB565, &o);
 }
 
 static int render_aa(const pl_scene *s, uint32_t aa, const pl_method *m)
 {
-	pl_view v;
-	pl_render_opts o;
-	pl_port port;
-	pl_mem mem;
-	pl_arena a;
-	pl_view_fit(&v, s, 320, 240);
-	pl_render_opts_default(&o);
-	o.method = m;
+	pl_render_opts o = opts_for(m);
 	o.aa = aa;
-	pl_mem_init(&mem, fb, sizeof fb[0], 320, 240, PL_FMT_RGB565, PL_ORDER_RASTER, &port);
-	pl_arena_init(&a, work, sizeof work);
-	return pl_render(s, &v, &o, &port, &a, NULL);
+	return render_with(s, PL_FMT_RGB565, &o);
 }
 
 static void expect(const char *what, int got, int want)
