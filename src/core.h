@@ -203,6 +203,25 @@ struct pl_frame {
 ** mesh and patches are not shaded flat or Gouraud. */
 unsigned pl_fragline_fields(const pl_frame *fr);
 
+/* Number of significant bits of v (0 for 0): one instruction where the target
+** has a count-leading-zeros (a libgcc call would be slower than the search on
+** RV32IMAC). */
+static inline unsigned pl_bitlen64(uint64_t v)
+{
+#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__aarch64__))
+	return v ? 64u - (unsigned)__builtin_clzll(v) : 0u;
+#else
+	unsigned n = 0;
+	if (v >> 32) { n += 32; v >>= 32; }
+	if (v >> 16) { n += 16; v >>= 16; }
+	if (v >> 8) { n += 8; v >>= 8; }
+	if (v >> 4) { n += 4; v >>= 4; }
+	if (v >> 2) { n += 2; v >>= 2; }
+	if (v >> 1) { n += 1; v >>= 1; }
+	return n + (unsigned)v;
+#endif
+}
+
 /* The k-th row to emit. */
 static inline int32_t pl_frame_row(const pl_frame *fr, int32_t k)
 {

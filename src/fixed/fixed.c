@@ -13,24 +13,10 @@ static uint64_t mag64(int64_t v)
 	return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
 }
 
-/* Number of leading zero bits of v (64 for v == 0). One instruction where the
-** target has one (a libgcc call would be slower than the search on RV32IMAC). */
+/* Number of leading zero bits of v (64 for v == 0). */
 static unsigned clz64(uint64_t v)
 {
-#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__aarch64__))
-	return v ? (unsigned)__builtin_clzll(v) : 64;
-#else
-	unsigned n = 0;
-	if (v == 0)
-		return 64;
-	if (!(v >> 32)) { n += 32; v <<= 32; }
-	if (!(v >> 48)) { n += 16; v <<= 16; }
-	if (!(v >> 56)) { n += 8; v <<= 8; }
-	if (!(v >> 60)) { n += 4; v <<= 4; }
-	if (!(v >> 62)) { n += 2; v <<= 2; }
-	if (!(v >> 63)) { n += 1; }
-	return n;
-#endif
+	return 64u - pl_bitlen64(v);
 }
 
 /* The full 128-bit product a * b as (hi, lo). */

@@ -126,18 +126,6 @@ static inline uint64_t pl_v64_mag(pl_v64 v)
 	return pl_u64_abs(v.x) | pl_u64_abs(v.y) | pl_u64_abs(v.z);
 }
 
-/* Number of significant bits of m (0 for 0). */
-static inline unsigned pl_bitlen64(uint64_t m)
-{
-	unsigned n = 0;
-	if (m >> 32) { n += 32; m >>= 32; }
-	if (m >> 16) { n += 16; m >>= 16; }
-	if (m >> 8) { n += 8; m >>= 8; }
-	if (m >> 4) { n += 4; m >>= 4; }
-	if (m >> 2) { n += 2; m >>= 2; }
-	if (m >> 1) { n += 1; m >>= 1; }
-	return n + (unsigned)m;
-}
 
 /* v / 2^n rounded to nearest, componentwise; n = 0 leaves v. */
 static inline pl_v64 pl_v64_rshr(pl_v64 v, unsigned n)

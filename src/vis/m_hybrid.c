@@ -74,7 +74,7 @@ PL_FINLINE unsigned bitlen_v(const int64_t *v, int n)
 	int i;
 	for (i = 0; i < n; i++)
 		m |= ps_abs64(v[i]);
-	return ps_bitlen(m);
+	return pl_bitlen64(m);
 }
 
 PL_FINLINE void cross_add(int64_t o[3], const int64_t a[3], const int64_t b[3], int k)
@@ -427,9 +427,9 @@ static int blend_setup(int64_t f0, int64_t f1, int64_t d0, int64_t d1, int64_t e
 		/* whether plain additions are safe over the L steps: every difference is
 		** at most 2^5 sum_j |b_j| (L + 5)^j (a k-th difference of i^j, i <= L, is
 		** at most 2^k (L + k)^j), below 2^63 when each term is below 2^55 */
-		unsigned lb = ps_bitlen((uint64_t)L + 5);
+		unsigned lb = pl_bitlen64((uint64_t)L + 5);
 		for (k = 0; k < 6; k++)
-			if (b[k] && ps_bitlen(ps_abs64(b[k])) + (unsigned)k * lb > 55)
+			if (b[k] && pl_bitlen64(ps_abs64(b[k])) + (unsigned)k * lb > 55)
 				return 0;
 	}
 	return 1;

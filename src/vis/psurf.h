@@ -387,22 +387,6 @@ int64_t ps_proj_q16(int64_t num, int64_t w);
 /* S~ = det[P, P_s, R] and its gradient at an order-2 evaluation, in a common
 ** positive scale (|values| < 2^62). */
 void ps_sil_grad(const pl_fpoint *f, int64_t *S, int64_t *Su, int64_t *Sv);
-/* Bit length of v (inline: the solvers call it for every shift they choose). */
-static inline unsigned ps_bitlen(uint64_t v)
-{
-#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__aarch64__))
-	return v ? 64u - (unsigned)__builtin_clzll(v) : 0u;
-#else
-	unsigned n = 0;
-	if (v >> 32) { n += 32; v >>= 32; }
-	if (v >> 16) { n += 16; v >>= 16; }
-	if (v >> 8) { n += 8; v >>= 8; }
-	if (v >> 4) { n += 4; v >>= 4; }
-	if (v >> 2) { n += 2; v >>= 2; }
-	if (v >> 1) { n += 1; v >>= 1; }
-	return n + (unsigned)v;
-#endif
-}
 static inline uint64_t ps_abs64(int64_t v)
 {
 	return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;

@@ -164,7 +164,7 @@ static void power_to_bern(const int64_t *a, int n, int64_t *b)
 	int i, k, sh;
 	for (i = 0; i <= n; i++)
 		m |= ps_abs64(a[i]);
-	sh = (int)ps_bitlen(m) - 44;
+	sh = (int)pl_bitlen64(m) - 44;
 	for (i = 0; i <= n; i++)
 		s[i] = shr_round(a[i], sh);
 	for (k = 0; k <= n; k++) {
@@ -399,7 +399,7 @@ static void sil_net(net b0, int64_t raw[9][9])
 		for (j = 0; j < 4; j++)
 			for (c = 0; c < 3; c++)
 				m |= ps_abs64(b0[i][j][c]);
-	sh = (int)ps_bitlen(m) - 24;
+	sh = (int)pl_bitlen64(m) - 24;
 	for (i = 0; i < 4; i++)
 		for (j = 0; j < 4; j++)
 			for (c = 0; c < 3; c++)
@@ -438,7 +438,7 @@ static void sil_net(net b0, int64_t raw[9][9])
 			if (pass == 0) {
 				m |= ps_abs64(n[0]) | ps_abs64(n[1]) | ps_abs64(n[2]);
 				if (a == 5 && bb == 5) {
-					sh = (int)ps_bitlen(m) - 26;
+					sh = (int)pl_bitlen64(m) - 26;
 					memset(raw, 0, 81 * sizeof(int64_t));
 				}
 				continue;
@@ -510,7 +510,7 @@ static int sil_correct(const pl_fpatch *fp, pl_q30 *u, pl_q30 *v, pl_fpoint *f, 
 		m = ps_abs64(Su) | ps_abs64(Sv);
 		if (!m)
 			return -1;
-		sh = (int)ps_bitlen(m) - 30;
+		sh = (int)pl_bitlen64(m) - 30;
 		if (sh > 0) {
 			Su = pl_rshr64(Su, (unsigned)sh);
 			Sv = pl_rshr64(Sv, (unsigned)sh);
@@ -1056,7 +1056,7 @@ static void set_frame(const psurf *ps, ps_piece *pc, net b)
 			mxy |= ps_abs64(b[i][j][0]) | ps_abs64(b[i][j][1]);
 			mw |= ps_abs64(b[i][j][2]);
 		}
-	k = (int)ps_bitlen(mxy) - (int)ps_bitlen(mw);
+	k = (int)pl_bitlen64(mxy) - (int)pl_bitlen64(mw);
 	if (k < 0)
 		k = 0;
 	if (k > 12)

@@ -23,7 +23,7 @@ PL_FINLINE int64_t ratio(int64_t num, int64_t den, unsigned lim)
 	r = un % ud;
 	if (qi >= ((uint64_t)1 << (lim - 30)))
 		return neg ? -(int64_t)cap : (int64_t)cap;
-	db = ps_bitlen(ud);
+	db = pl_bitlen64(ud);
 	if (db > 33) {
 		r >>= db - 33;
 		ud >>= db - 33;
@@ -56,7 +56,7 @@ int32_t ps_ratio_q30(int64_t num, int64_t den)
 int64_t ps_proj_q16(int64_t num, int64_t w)
 {
 	uint64_t m = ps_abs64(num) | (uint64_t)w;
-	unsigned b = ps_bitlen(m);
+	unsigned b = pl_bitlen64(m);
 	if (w <= 0)
 		return 0;
 	if (b > 46) {
@@ -77,7 +77,7 @@ PL_FINLINE int fit_bits(const int32_t *const *v, int n, int bits)
 	for (i = 0; i < n; i++)
 		for (k = 0; k < 3; k++)
 			m |= (uint32_t)(v[i][k] < 0 ? -(int64_t)v[i][k] : v[i][k]);
-	k = (int)ps_bitlen(m) - bits;
+	k = (int)pl_bitlen64(m) - bits;
 	return k > 0 ? k : 0;
 }
 
@@ -147,7 +147,7 @@ void ps_sil_grad(const pl_fpoint *f, int64_t *S, int64_t *Su, int64_t *Sv)
 		c[0][i] = pl_fsar(c[0][i], 1);
 		m |= ps_abs64(c[0][i]) | ps_abs64(c[1][i]) | ps_abs64(c[2][i]);
 	}
-	k = (int)ps_bitlen(m) - 30;
+	k = (int)pl_bitlen64(m) - 30;
 	if (k > 0)
 		for (i = 0; i < 3; i++) {
 			c[0][i] = pl_fsar(c[0][i], (unsigned)k);
@@ -224,7 +224,7 @@ int ps_normal(const psurf *ps, const ps_piece *pc, const pl_fpoint *f, pl_q30 n[
 	m[0] = u[1] * v[2] - u[2] * v[1];
 	m[1] = u[2] * v[0] - u[0] * v[2];
 	m[2] = u[0] * v[1] - u[1] * v[0];
-	sm = (int)ps_bitlen(ps_abs64(m[0]) | ps_abs64(m[1]) | ps_abs64(m[2])) - 30;
+	sm = (int)pl_bitlen64(ps_abs64(m[0]) | ps_abs64(m[1]) | ps_abs64(m[2])) - 30;
 	if (sm > 0) {
 		m[0] = pl_fsar(m[0], (unsigned)sm);
 		m[1] = pl_fsar(m[1], (unsigned)sm);
@@ -273,7 +273,7 @@ PL_FINLINE int newton_step(const resid *r, int32_t *du, int32_t *dv)
 {
 	int64_t hu = r->hu, hv = r->hv, gu = r->gu, gv = r->gv, h = r->h, g = r->g, d;
 	uint64_t m = ps_abs64(hu) | ps_abs64(hv) | ps_abs64(gu) | ps_abs64(gv);
-	int sh = (int)ps_bitlen(m) - 30;
+	int sh = (int)pl_bitlen64(m) - 30;
 	if (!m)
 		return -1;
 	if (sh > 0) {
@@ -379,7 +379,7 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 	residuals(pc, f, p->x, ps->yc, &r);
 	hu = r.hu; hv = r.hv; gu = r.gu; gv = r.gv; w = r.w;
 	m = ps_abs64(hu) | ps_abs64(hv) | ps_abs64(gu) | ps_abs64(gv);
-	sh = (int)ps_bitlen(m) - 30;
+	sh = (int)pl_bitlen64(m) - 30;
 	if (sh > 0) {
 		hu = pl_fsar(hu, (unsigned)sh);
 		hv = pl_fsar(hv, (unsigned)sh);
@@ -432,7 +432,7 @@ void ps_row_derivs(const psurf *ps, const ps_piece *pc, const ps_pt *p, int seco
 		}
 		/* u'' 2^30 = (hv gg - gv hh) / d * 2^30 / 2^16, with (hh, gg) reduced by k */
 		mm = ps_abs64(hh) | ps_abs64(gg);
-		k = (int)ps_bitlen(mm) - 31;
+		k = (int)pl_bitlen64(mm) - 31;
 		if (k < 0)
 			k = 0;
 		hh = pl_fsar(hh, (unsigned)k);
@@ -469,7 +469,7 @@ static void onto_level(const psurf *ps, const ps_piece *pc, pl_q30 *u, pl_q30 *v
 		m = ps_abs64(gu) | ps_abs64(gv);
 		if (!m)
 			return;
-		sh = (int)ps_bitlen(m) - 30;
+		sh = (int)pl_bitlen64(m) - 30;
 		if (sh > 0) {
 			gu = pl_fsar(gu, (unsigned)sh);
 			gv = pl_fsar(gv, (unsigned)sh);
@@ -501,7 +501,7 @@ int ps_from_fold(const psurf *ps, const ps_piece *pc, pl_q30 uf, pl_q30 vf, int6
 	}
 	/* into the side where S has the sign `side`: S grows along T at grad S . T */
 	{
-		int b = (int)ps_bitlen(ps_abs64(Su) | ps_abs64(Sv)) - 30;
+		int b = (int)pl_bitlen64(ps_abs64(Su) | ps_abs64(Sv)) - 30;
 		if (b > 0) {
 			Su = pl_fsar(Su, (unsigned)b);
 			Sv = pl_fsar(Sv, (unsigned)b);
@@ -703,8 +703,8 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 		if (ps->xm->approx_sil)
 			break;
 		/* rows scaled separately to 2^30 */
-		s1 = (int)ps_bitlen(ps_abs64(gu) | ps_abs64(gv)) - 30;
-		s2 = (int)ps_bitlen(ps_abs64(Su) | ps_abs64(Sv)) - 30;
+		s1 = (int)pl_bitlen64(ps_abs64(gu) | ps_abs64(gv)) - 30;
+		s2 = (int)pl_bitlen64(ps_abs64(Su) | ps_abs64(Sv)) - 30;
 		a1 = gu; b1 = gv; c1 = g; a2 = Su; b2 = Sv; c2 = S;
 		if (s1 > 0) {
 			a1 = pl_fsar(a1, (unsigned)s1); b1 = pl_fsar(b1, (unsigned)s1); c1 = pl_fsar(c1, (unsigned)s1);
@@ -747,7 +747,7 @@ static int sil_cross(psurf *ps, const ps_piece *pc, const ps_sil *sl, const ps_s
 	r->kind = PS_END_FOLD;
 	{
 		/* x ~ xf + (grad S . T) sigma^2 / (2 W^2) along T = (G_v, -G_u) */
-		int a = (int)ps_bitlen(ps_abs64(Su) | ps_abs64(Sv)), b = (int)ps_bitlen(ps_abs64(gu) | ps_abs64(gv));
+		int a = (int)pl_bitlen64(ps_abs64(Su) | ps_abs64(Sv)), b = (int)pl_bitlen64(ps_abs64(gu) | ps_abs64(gv));
 		int64_t su = a > 30 ? pl_fsar(Su, (unsigned)(a - 30)) : Su, sv = a > 30 ? pl_fsar(Sv, (unsigned)(a - 30)) : Sv;
 		int64_t tu = b > 30 ? pl_fsar(gv, (unsigned)(b - 30)) : gv, tv = b > 30 ? pl_fsar(-gu, (unsigned)(b - 30)) : -gu;
 		int64_t dd = su * tu + sv * tv;
