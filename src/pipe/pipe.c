@@ -741,12 +741,10 @@ int pl_line_end(pl_frame *fr)
 		fr->pipe.out_i ^= 1;
 	}
 	if (fr->pipe.fast_bg) {
-		/* background: one packed pixel replicated, then the written extent */
-		size_t bpp = pl_format_bpp(port->format) / 8, n = (size_t)w * bpp, have;
+		/* background: packed once and replicated, then the written extent */
+		size_t bpp = pl_format_bpp(port->format) / 8;
 		int32_t e0 = fr->pipe.x0, e1 = fr->pipe.x1;
-		pl_pixel_pack_line(port->format, fr->dither, y, 1, bg, NULL, out);
-		for (have = bpp; have < n; have *= 2)
-			memcpy(out + have, out, have * 2 <= n ? have : n - have);
+		pl_pixel_fill_line(port->format, fr->dither, y, w, bg, out);
 		if (e1 > e0)
 			pl_pixel_pack_line(port->format, fr->dither, y, e1 - e0, acc + 3 * e0, NULL,
 			                   out + (size_t)e0 * bpp);
