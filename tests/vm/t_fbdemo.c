@@ -85,20 +85,19 @@ int plvm_fbdemo(int argc, char **argv)
 	/* Options fbdemo takes from plrender's shared setup (scene.c): analysis and
 	** shadows give the same frame as plrender's. */
 	{
-		const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "240x180", "--algo", "watkins",
-		                    "--analysis", "gauss", NULL };
-		rc = run_fbdemo(a, 0, err, sizeof err);
-		vm_check(rc == 0, "fbdemo --analysis gauss: status %d %s", rc, err);
-		snprintf(name, sizeof name, "%s-fbdemo-analysis", tag);
-		vm_shot(name, fmt, 240, 180, 0, "plrender:teapot+--algo+watkins+--analysis+gauss");
-	}
-	{
-		const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "240x180", "--algo", "watkins",
-		                    "--shadows", "williams", NULL };
-		rc = run_fbdemo(a, 0, err, sizeof err);
-		vm_check(rc == 0, "fbdemo --shadows williams: status %d %s", rc, err);
-		snprintf(name, sizeof name, "%s-fbdemo-shadows", tag);
-		vm_shot(name, fmt, 240, 180, 0, "plrender:teapot+--algo+watkins+--shadows+williams");
+		static const char *const opt[2][3] = { { "--analysis", "gauss", "analysis" },
+		                                       { "--shadows", "williams", "shadows" } };
+		unsigned k;
+		for (k = 0; k < 2; k++) {
+			const char *a[] = { "--fb", argv[1], "--frames", "1", "--spin", "0", "--size", "240x180",
+			                    "--algo", "watkins", opt[k][0], opt[k][1], NULL };
+			char ref[96];
+			rc = run_fbdemo(a, 0, err, sizeof err);
+			vm_check(rc == 0, "fbdemo %s %s: status %d %s", opt[k][0], opt[k][1], rc, err);
+			snprintf(name, sizeof name, "%s-fbdemo-%s", tag, opt[k][2]);
+			snprintf(ref, sizeof ref, "plrender:teapot+--algo+watkins+%s+%s", opt[k][0], opt[k][1]);
+			vm_shot(name, fmt, 240, 180, 0, ref);
+		}
 	}
 	{
 		const char *a[] = { "--fb", argv[1], "--frames", "4", "--spin", "30", "--size", "160x120", NULL };
